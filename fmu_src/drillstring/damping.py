@@ -1,0 +1,48 @@
+"""Rayleigh damping C = alpha*M + beta*K (paper Eq. 3-6).
+
+The mass-proportional part alpha*M acts on absolute nodal speeds (mud drag on the rotating
+string); the stiffness-proportional part beta*K acts only on twist rates (K annihilates rigid
+rotation), i.e. it is a damper in parallel with every element spring.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .errors import ParameterError, check_nonnegative, check_positive, check_finite
+
+PAPER_OMEGA_I = 1.2056  # [rad/s] paper's omega_i (first torsional mode of its 3-D model)
+PAPER_OMEGA_J = 44.2    # [rad/s] paper's omega_j (about the tenth mode)
+
+
+def rayleigh_coefficients(xi: float, omega_i: float, omega_j: float) -> tuple[float, float]:
+    """Eq. 6: alpha = xi 2 wi wj/(wi+wj) [1/s], beta = xi 2/(wi+wj) [s], for xi_i = xi_j = xi."""
+    xi = check_finite("xi", xi)
+    if not 0.0 < xi < 1.0:
+        raise ParameterError("xi", xi, "damping ratio must satisfy 0 < xi < 1")
+    wi = check_positive("omega_i", omega_i)
+    wj = check_positive("omega_j", omega_j)
+    if wi == wj:
+        raise ParameterError("omega_j", omega_j, "must differ from omega_i")
+    return xi * 2.0 * wi * wj / (wi + wj), xi * 2.0 / (wi + wj)
+
+
+@dataclass(frozen=True)
+class Rayleigh:
+    """alpha [1/s] mass-proportional and beta [s] stiffness-proportional coefficients."""
+
+    alpha: float
+    beta: float
+
+    def __post_init__(self):
+        check_nonnegative("alpha", self.alpha)
+        check_nonnegative("beta", self.beta)
+
+    @classmethod
+    def from_ratio(cls, xi: float, omega_i: float = PAPER_OMEGA_I, omega_j: float = PAPER_OMEGA_J) -> "Rayleigh":
+        a, b = rayleigh_coefficients(xi, omega_i, omega_j)
+        return cls(a, b)
+
+    def modal_ratio(self, omega):
+        """Eq. 4: xi_n = alpha/(2 w_n) + beta w_n / 2."""
+        return self.alpha / (2.0 * omega) + self.beta * omega / 2.0

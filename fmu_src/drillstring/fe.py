@@ -1,0 +1,60 @@
+"""Torsional finite elements (2-node, linear shape functions).
+
+Element e of length L_e, polar moment I, density rho, shear modulus G:
+  stiffness  k_e = G I / L_e                  K_e = k_e [[1, -1], [-1, 1]]
+  mass       m_e = rho I L_e                  consistent: m_e/6 [[2, 1], [1, 2]];  lumped: m_e/2 I_2
+  damping    C = alpha M + beta K             (Rayleigh, paper Eq. 3)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .chain import ChainSystem
+from .damping import Rayleigh
+from .errors import ParameterError
+from .geometry import StringGeometry
+
+MASS_KINDS = ("consistent", "lumped")
+
+
+def fe_mesh(geometry: StringGeometry):
+    """Per-element arrays (k_e, m_e, L_e) and node distances above the bit."""
+    k, m, le = [], [], []
+    for s in geometry.sections:
+        n = int(s.elements)
+        L = s.length / n
+        k += [s.shear_modulus * s.polar_moment / L] * n
+        m += [s.density * s.polar_moment * L] * n
+        le += [L] * n
+    le = np.array(le)
+    depth = np.concatenate(([0.0], np.cumsum(le)))  # from the top
+    positions = geometry.length - depth
+    positions[-1] = 0.0
+    return np.array(k), np.array(m), le, positions
+
+
+def fe_system(geometry: StringGeometry, damping: Rayleigh | None = None, mass: str = "consistent") -> ChainSystem:
+    """Assemble the FE chain (all nodes, top node included)."""
+    if mass not in MASS_KINDS:
+        raise ParameterError("mass", mass, f"must be one of {MASS_KINDS}")
+    damping = damping or Rayleigh(0.0, 0.0)
+    k_el, m_el, le, positions = fe_mesh(geometry)
+    n = k_el.size + 1
+    md = np.zeros(n)
+    if mass == "consistent":
+        md[:-1] += m_el / 3.0
+        md[1:] += m_el / 3.0
+        mo = m_el / 6.0
+    else:
+        md[:-1] += m_el / 2.0
+        md[1:] += m_el / 2.0
+        mo = np.zeros(n - 1)
+    kd = np.zeros(n)
+    kd[:-1] += k_el
+    kd[1:] += k_el
+    cd = damping.alpha * md + damping.beta * kd
+    co = damping.alpha * mo - damping.beta * k_el
+    return ChainSystem(md, mo, cd, co, k_el, positions, name=f"FE {n - 1} elements ({mass} mass)",
+                       meta={"kind": "fe", "mass": mass, "alpha": damping.alpha, "beta": damping.beta,
+                             "elements": [int(s.elements) for s in geometry.sections]})

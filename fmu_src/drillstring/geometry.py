@@ -1,0 +1,97 @@
+"""Drill-string geometry: sections from the top (rotary table) to the bit."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .errors import ParameterError, check_count, check_finite, check_nonnegative, check_positive
+
+
+@dataclass(frozen=True)
+class Section:
+    """One uniform tubular section of the string.
+
+    name            label (e.g. "drill pipe", "drill collars")
+    length          section length [m]
+    outer_diameter  D [m]
+    inner_diameter  d [m], 0 <= d < D
+    density         steel density rho [kg/m3]
+    shear_modulus   G [Pa]
+    elements        number of finite elements in the section [-], >= 1
+    """
+
+    name: str
+    length: float
+    outer_diameter: float
+    inner_diameter: float
+    density: float = 7850.0
+    shear_modulus: float = 7.96e10
+    elements: int = 1
+
+    def validate(self, prefix: str = "") -> None:
+        p = prefix or f"section[{self.name}]."
+        check_positive(p + "length", self.length)
+        D = check_positive(p + "outer_diameter", self.outer_diameter)
+        d = check_nonnegative(p + "inner_diameter", self.inner_diameter)
+        if d >= D:
+            raise ParameterError(p + "inner_diameter", self.inner_diameter,
+                                 f"must be smaller than outer_diameter = {D!r}")
+        check_positive(p + "density", self.density)
+        check_positive(p + "shear_modulus", self.shear_modulus)
+        check_count(p + "elements", self.elements, 1)
+
+    @property
+    def polar_moment(self) -> float:
+        """Polar second moment of area I = pi/32 (D^4 - d^4) [m^4]."""
+        return math.pi / 32.0 * (self.outer_diameter ** 4 - self.inner_diameter ** 4)
+
+    @property
+    def element_length(self) -> float:
+        return self.length / int(self.elements)
+
+    @property
+    def wave_speed(self) -> float:
+        """Torsional wave speed sqrt(G/rho) [m/s]."""
+        return math.sqrt(self.shear_modulus / self.density)
+
+    @property
+    def impedance(self) -> float:
+        """Torsional characteristic impedance zeta = I sqrt(G rho) [N.m.s/rad]."""
+        return self.polar_moment * math.sqrt(self.shear_modulus * self.density)
+
+
+@dataclass(frozen=True)
+class StringGeometry:
+    """The whole string, sections ordered from the top to the bit."""
+
+    sections: tuple = field(default_factory=tuple)
+
+    def __post_init__(self):
+        object.__setattr__(self, "sections", tuple(self.sections))
+        self.validate()
+
+    def validate(self) -> None:
+        if len(self.sections) == 0:
+            raise ParameterError("sections", [], "at least one section is needed")
+        for i, s in enumerate(self.sections):
+            if not isinstance(s, Section):
+                raise ParameterError(f"sections[{i}]", s, "must be a Section")
+            s.validate(prefix=f"sections[{i}] ({s.name}).")
+
+    @property
+    def length(self) -> float:
+        return sum(s.length for s in self.sections)
+
+    @property
+    def n_elements(self) -> int:
+        return sum(int(s.elements) for s in self.sections)
+
+
+def paper_string(pipe_elements: int = 64, collar_elements: int = 32,
+                 pipe_length: float = 2000.0, collar_length: float = 150.0) -> StringGeometry:
+    """The paper's Table 1 string: 2000 m of 5" drill pipe and 150 m of 9" collars."""
+    return StringGeometry((
+        Section("drill pipe", pipe_length, 0.1270, 0.1086, 7850.0, 7.96e10, pipe_elements),
+        Section("drill collars", collar_length, 0.2286, 0.0762, 7850.0, 7.96e10, collar_elements),
+    ))

@@ -1,0 +1,57 @@
+"""The paper's 5-DOF lumped-parameter model (Eq. 7-10, Table 3).
+
+Rotary table (massless, speed prescribed) -- k_p -- J_p -- k_p -- J_p -- k_p -- J_p -- k_p -- J_b
+with absolute viscous damping c_p on each pipe inertia and c_b on the collar/bit inertia.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .chain import ChainSystem
+from .errors import ParameterError, check_positive, check_nonnegative
+from .geometry import StringGeometry
+
+C_HAT_PAPER = 0.0378  # [N.m.s/rad per m] viscous damping per unit pipe length (Jansen & van den Steen)
+
+
+@dataclass(frozen=True)
+class LumpedParameters:
+    """J_p, J_c, J_b [kg.m2], k_p [N.m/rad], c_p, c_b [N.m.s/rad], pipe_length, collar_length [m]."""
+
+    J_p: float
+    J_c: float
+    J_b: float
+    k_p: float
+    c_p: float
+    c_b: float
+    pipe_length: float
+    collar_length: float
+
+    @classmethod
+    def from_geometry(cls, geometry: StringGeometry, c_hat: float = C_HAT_PAPER) -> "LumpedParameters":
+        """Eq. 8-10 from a two-section geometry (section 0 = pipe, last section = collars)."""
+        if len(geometry.sections) != 2:
+            raise ParameterError("sections", len(geometry.sections),
+                                 "the 5-DOF lumped model needs exactly two sections (pipe, collars)")
+        c_hat = check_nonnegative("c_hat", c_hat)
+        p, c = geometry.sections
+        if p.density != c.density:
+            raise ParameterError("sections[1].density", c.density, "the paper's lumped model assumes one density")
+        rho, G = p.density, p.shear_modulus
+        Ip, Ic = p.polar_moment, c.polar_moment
+        Lp, Lc = p.length, c.length
+        J_p = rho * Ip * (Lp / 4.0)
+        J_c = rho * Ic * Lc
+        return cls(J_p=J_p, J_c=J_c, J_b=J_c + J_p / 2.0, k_p=G * Ip / (Lp / 4.0),
+                   c_p=c_hat * Lp / 4.0, c_b=c_hat * Lp / 8.0, pipe_length=Lp, collar_length=Lc)
+
+    def system(self) -> ChainSystem:
+        Lp, Lc = self.pipe_length, self.collar_length
+        md = np.array([0.0, self.J_p, self.J_p, self.J_p, self.J_b])
+        cd = np.array([0.0, self.c_p, self.c_p, self.c_p, self.c_b])
+        positions = np.array([Lp + Lc, Lc + 0.75 * Lp, Lc + 0.5 * Lp, Lc + 0.25 * Lp, 0.0])
+        return ChainSystem(md, np.zeros(4), cd, np.zeros(4), np.full(4, self.k_p), positions,
+                           name="lumped 5-DOF", meta={"kind": "lumped"})

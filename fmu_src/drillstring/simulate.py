@@ -1,0 +1,116 @@
+"""Drivers: run a Stepper along input profiles and record samples (time = t0 + n h, no drift)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError, check_positive
+from .stepper import Stepper
+
+CHANNELS = ("rotary_speed", "bit_speed", "bit_torque", "surface_torque", "twist", "bit_mode")
+
+
+@dataclass
+class Run:
+    """Samples of one run.
+
+    data       structured array, ``time`` first, then CHANNELS (and motor channels in top-drive mode)
+    distances  observation distances above the bit [m]
+    speeds     angular speed at each observation distance, shape (samples, len(distances)) [rad/s]
+    energy     the stepper's energy bookkeeping at the end [J]
+    meta       parameters of the run
+    """
+
+    data: np.ndarray
+    distances: np.ndarray
+    speeds: np.ndarray
+    energy: dict = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.data["time"]
+
+    def speed_at(self, distance: float) -> np.ndarray:
+        i = int(np.argmin(np.abs(self.distances - distance)))
+        if abs(self.distances[i] - distance) > 1e-6:
+            raise ParameterError("distance_above_bit_m", distance, "not an observation point of this run")
+        return self.speeds[:, i]
+
+
+def steps_per(interval: float, h: float, name: str) -> int:
+    n = interval / h
+    k = int(round(n))
+    if k < 1 or abs(n - k) > 1e-9 * max(1.0, n):
+        raise ParameterError(name, interval, f"must be a whole multiple of the internal step h = {h!r} s")
+    return k
+
+
+def run_profile(stepper: Stepper, speed, wob, t_end: float, sample_rate: float = 80.0,
+                distances=None, load_torque=None) -> Run:
+    """Advance ``stepper`` from its current time to ``t_end`` [s].
+
+    speed  callable t -> rotary speed [rad/s] (prescribed mode) or speed set-point (top-drive mode),
+           evaluated at the end of every internal step (inputs follow the profile step by step)
+    wob    callable t -> weight on bit [N]
+    sample_rate  recording rate [Hz]; 1/sample_rate must be a multiple of h
+    distances    observation points [m above bit] (default: every node)
+    """
+    h = stepper.h
+    check_positive("sample_rate", sample_rate)
+    k = steps_per(1.0 / sample_rate, h, "sample_rate")
+    n_total = int(round((t_end - stepper.time) / h))
+    if n_total < 0:
+        raise ParameterError("t_end", t_end, f"before the current time {stepper.time!r}")
+    system = stepper.system
+    if distances is None:
+        distances = system.positions.copy()
+    distances = np.asarray(distances, dtype=float)
+    W = system.observation_weights(distances)
+    n_samples = n_total // k + 1
+    names = ["time", *CHANNELS]
+    if stepper.motor:
+        names += ["motor_torque", "setpoint_error", "speed_setpoint"]
+    data = np.zeros(n_samples, dtype=[(n, "f8") for n in names])
+    speeds = np.zeros((n_samples, distances.size))
+    load_torque = load_torque or (lambda t: 0.0)
+
+    def record(i):
+        row = data[i]
+        row["time"] = stepper.time
+        row["rotary_speed"] = stepper.rotary_speed
+        row["bit_speed"] = stepper.bit_speed
+        row["bit_torque"] = stepper.bit_torque
+        row["surface_torque"] = stepper.surface_torque
+        row["twist"] = stepper.twist
+        row["bit_mode"] = stepper.bit_mode
+        if stepper.motor:
+            row["motor_torque"] = stepper.motor_torque
+            row["setpoint_error"] = stepper.setpoint_error
+            row["speed_setpoint"] = speed(stepper.time)
+        speeds[i] = W @ stepper.node_speeds
+
+    record(0)
+    n0 = stepper.step_count
+    t0 = stepper.t0
+    for i in range(1, n_samples):
+        base = n0 + (i - 1) * k
+        t_steps = t0 + (base + np.arange(1, k + 1)) * h
+        om = np.broadcast_to(speed(t_steps), (k,))
+        wb = np.broadcast_to(wob(t_steps), (k,))
+        ld = np.broadcast_to(load_torque(t_steps), (k,))
+        if np.all(om == om[0]) and np.all(wb == wb[0]) and np.all(ld == ld[0]):
+            stepper.advance_sequence(om[:1], wb[:1], ld[:1]) if k == 1 else _advance(stepper, k, om[0], wb[0], ld[0])
+        else:
+            stepper.advance_sequence(om, wb, ld)
+        record(i)
+    return Run(data, distances, speeds, stepper.energy, {"h": h, "sample_rate": sample_rate})
+
+
+def _advance(stepper, n, om, wb, ld):
+    if stepper.motor:
+        stepper.advance(n, speed_setpoint=float(om), wob=float(wb), load_torque=float(ld))
+    else:
+        stepper.advance(n, rotary_speed=float(om), wob=float(wb))
