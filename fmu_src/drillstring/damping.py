@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from .errors import ParameterError, check_nonnegative, check_positive, check_finite
 
-PAPER_OMEGA_I = 1.2056  # [rad/s] paper's omega_i (first torsional mode of its 3-D model)
+PAPER_OMEGA_I = 2.0 * 3.141592653589793 * 0.19188  # [rad/s] = 1.205618: the paper prints 1.2056; its Table 6 follows from 2 pi f_1, f_1 = 0.19188 Hz
 PAPER_OMEGA_J = 44.2    # [rad/s] paper's omega_j (about the tenth mode)
 
 

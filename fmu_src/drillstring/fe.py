@@ -2,7 +2,9 @@
 
 Element e of length L_e, polar moment I, density rho, shear modulus G:
   stiffness  k_e = G I / L_e                  K_e = k_e [[1, -1], [-1, 1]]
-  mass       m_e = rho I L_e                  consistent: m_e/6 [[2, 1], [1, 2]];  lumped: m_e/2 I_2
+  mass       m_e = rho I L_e                  consistent: m_e/6 [[2, 1], [1, 2]];  lumped: m_e/2 I_2;
+                                              mixed: the mean of the two, m_e/12 [[5, 1], [1, 5]], whose
+                                              frequency error is O((k L_e)^4) instead of O((k L_e)^2)
   damping    C = alpha M + beta K             (Rayleigh, paper Eq. 3)
 """
 
@@ -15,7 +17,7 @@ from .damping import Rayleigh
 from .errors import ParameterError
 from .geometry import StringGeometry
 
-MASS_KINDS = ("consistent", "lumped")
+MASS_KINDS = ("consistent", "lumped", "mixed")
 
 
 def fe_mesh(geometry: StringGeometry):
@@ -46,10 +48,14 @@ def fe_system(geometry: StringGeometry, damping: Rayleigh | None = None, mass: s
         md[:-1] += m_el / 3.0
         md[1:] += m_el / 3.0
         mo = m_el / 6.0
-    else:
+    elif mass == "lumped":
         md[:-1] += m_el / 2.0
         md[1:] += m_el / 2.0
         mo = np.zeros(n - 1)
+    else:
+        md[:-1] += m_el * 5.0 / 12.0
+        md[1:] += m_el * 5.0 / 12.0
+        mo = m_el / 12.0
     kd = np.zeros(n)
     kd[:-1] += k_el
     kd[1:] += k_el

@@ -94,23 +94,23 @@ def run_profile(stepper: Stepper, speed, wob, t_end: float, sample_rate: float =
 
     record(0)
     n0 = stepper.step_count
-    t0 = stepper.t0
+    t_steps = stepper.t0 + (n0 + np.arange(1, n_total + 1)) * h
+    om_all = _sequence(speed, t_steps, "speed")
+    wb_all = _sequence(wob, t_steps, "wob")
+    ld_all = _sequence(load_torque, t_steps, "load_torque")
+    if np.any(wb_all < 0):
+        raise ParameterError("wob", float(wb_all[wb_all < 0][0]), "must be >= 0")
+    stepper.check_step_condition(float(wb_all.max()) if wb_all.size else 0.0)
     for i in range(1, n_samples):
-        base = n0 + (i - 1) * k
-        t_steps = t0 + (base + np.arange(1, k + 1)) * h
-        om = np.broadcast_to(speed(t_steps), (k,))
-        wb = np.broadcast_to(wob(t_steps), (k,))
-        ld = np.broadcast_to(load_torque(t_steps), (k,))
-        if np.all(om == om[0]) and np.all(wb == wb[0]) and np.all(ld == ld[0]):
-            stepper.advance_sequence(om[:1], wb[:1], ld[:1]) if k == 1 else _advance(stepper, k, om[0], wb[0], ld[0])
-        else:
-            stepper.advance_sequence(om, wb, ld)
+        a, b = (i - 1) * k, i * k
+        stepper._run(k, om_all[a:b], wb_all[a:b], ld_all[a:b])
         record(i)
     return Run(data, distances, speeds, stepper.energy, {"h": h, "sample_rate": sample_rate})
 
 
-def _advance(stepper, n, om, wb, ld):
-    if stepper.motor:
-        stepper.advance(n, speed_setpoint=float(om), wob=float(wb), load_torque=float(ld))
-    else:
-        stepper.advance(n, rotary_speed=float(om), wob=float(wb))
+def _sequence(profile, t, name):
+    y = np.ascontiguousarray(np.broadcast_to(np.asarray(profile(t), dtype=float), t.shape))
+    if not np.all(np.isfinite(y)):
+        bad = y[~np.isfinite(y)][0]
+        raise ParameterError(name, float(bad), "profile must give finite values")
+    return y
