@@ -1,0 +1,525 @@
+"""FMI plumbing shared by the three slaves (DrillString, DrillStringLumped, TopDrive).
+
+No physics lives here: this module declares FMI variables with units and ranges, keeps parameter
+and input values, hands them to the physics core (package ``drillstring``) when the importer leaves
+initialisation mode, turns communication steps into core steps, reports bad input through the FMI
+logger, and saves/restores/serialises the core's complete hidden state.
+
+The slave scripts subclass :class:`CoreSlave` (imported there under the name ``Fmi2Slave``, because
+pythonfmu's binary finds the slave class with the pattern ``class X(Fmi2Slave):``).
+
+Inside a built FMU this file is stored as ``resources/dsfmu_plumbing_<tag>.py`` and the core as
+``resources/dscore_<tag>/drillstring`` (``<tag>`` is a digest of the build), so FMUs of different builds
+never share module names in one interpreter.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import struct
+import sys
+import time
+from pathlib import Path
+
+from pythonfmu import Fmi2Slave as _PythonFmuSlave
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
+from pythonfmu.variables import Boolean, Integer, Real
+
+CORE_MANIFEST = "core_manifest.json"
+BUILD_OPTIONS = "build_options.json"
+STATE_MAGIC = b"DSFMUST1"
+
+
+# --------------------------------------------------------------------------------------------------
+# the embedded physics core
+# --------------------------------------------------------------------------------------------------
+
+def core_digest(package_dir: Path) -> str:
+    """sha256 over the core's sources and data files (relative path + bytes), in a fixed order."""
+    package_dir = Path(package_dir)
+    h = hashlib.sha256()
+    files = sorted(p for p in package_dir.rglob("*")
+                   if p.is_file() and "__pycache__" not in p.parts and p.suffix in (".py", ".json"))
+    for p in files:
+        h.update(p.relative_to(package_dir).as_posix().encode())
+        h.update(b"\0")
+        h.update(p.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def _load_core() -> None:
+    """Make ``import drillstring`` give the core this FMU was built with.
+
+    In a built FMU the core sits in ``dscore_<tag>/`` next to this file with a manifest (its digest,
+    and the source mtimes the shipped numba cache was compiled against).  If the process already
+    imported a ``drillstring`` with the same sources (another FMU of the same build, or the
+    developer's own tree) it is shared; a *different* one is refused with a clear message rather than
+    silently mixing two cores in one interpreter.
+    """
+    here = Path(__file__).resolve().parent
+    manifests = sorted(here.glob(f"dscore_*/{CORE_MANIFEST}"))
+    if not manifests:  # running from the source tree: use the installed core
+        return
+    manifest_path = manifests[0]
+    manifest = json.loads(manifest_path.read_text())
+    root = manifest_path.parent
+    existing = sys.modules.get("drillstring")
+    if existing is not None:
+        existing_dir = Path(existing.__file__).resolve().parent
+        if existing_dir == (root / "drillstring").resolve() or core_digest(existing_dir) == manifest["digest"]:
+            return
+        raise ImportError(
+            f"this process already imported a different drillstring package ({existing_dir}); the FMU "
+            f"embeds drillstring {manifest['version']} with sources digest {manifest['digest'][:12]}. "
+            "Load FMUs built from the same sources in one process.")
+    # the shipped numba cache is valid for the source mtimes it was compiled against: restore them
+    # (unzipping sets every mtime to the extraction time)
+    for rel, ns in manifest.get("mtimes_ns", {}).items():
+        p = root / rel
+        try:
+            os.utime(p, ns=(ns, ns))
+        except OSError:
+            pass
+    sys.path.insert(0, str(root))
+    try:
+        import drillstring  # noqa: F401
+    finally:
+        sys.path.remove(str(root))
+
+
+_load_core()
+
+from drillstring.errors import ParameterError  # noqa: E402
+
+
+def read_build_options(resources) -> dict:
+    p = Path(resources or ".") / BUILD_OPTIONS
+    if p.exists():
+        return json.loads(p.read_text())
+    return {}
+
+
+# --------------------------------------------------------------------------------------------------
+# variables with unit / min / max (pythonfmu writes neither)
+# --------------------------------------------------------------------------------------------------
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return f"{v:.17g}"
+    return str(v)
+
+
+class _Attrs:
+    def _extra_attrs(self, element):
+        child = element[0]
+        for key, value in self.extra.items():
+            if value is not None:
+                child.set(key, _fmt(value))
+        return element
+
+
+class RealVar(_Attrs, Real):
+    def __init__(self, name, unit=None, min=None, max=None, nominal=None, **kw):
+        super().__init__(name, **kw)
+        self.unit = unit
+        self.extra = {"unit": unit, "min": min, "max": max, "nominal": nominal}
+
+    def to_xml(self):
+        return self._extra_attrs(super().to_xml())
+
+
+class IntegerVar(_Attrs, Integer):
+    def __init__(self, name, min=None, max=None, **kw):
+        super().__init__(name, **kw)
+        self.unit = None
+        self.extra = {"min": min, "max": max}
+
+    def to_xml(self):
+        return self._extra_attrs(super().to_xml())
+
+
+class BooleanVar(Boolean):
+    unit = None
+
+
+# --------------------------------------------------------------------------------------------------
+# the shared slave base
+# --------------------------------------------------------------------------------------------------
+
+class CoreSlave(_PythonFmuSlave):
+    """Base of the three slaves.
+
+    Subclasses declare their variables in ``__init__`` with :meth:`parameter`, :meth:`input`,
+    :meth:`output` and :meth:`constant`, and implement
+
+    * ``make_stepper(p)``: build the core's Stepper from the parameter dict ``p`` (raises
+      ``ParameterError`` for bad values; called at exitInitializationMode and when a saved state
+      with other parameters is restored);
+    * ``advance(stepper, n, u)``: advance the stepper n internal steps with the input dict ``u``.
+    """
+
+    author = "drillstring project"
+    license = "MIT"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.options = read_build_options(self.resources)
+        self.p = {}           # parameter values by name
+        self.u = {}           # input values by name
+        self._types = {}      # value reference -> python type accepted (float/int/bool)
+        self._getter = {}     # value reference -> callable
+        self.stepper = None
+        self.initialized = False
+        self._failed = None   # reason the instance cannot step (bad parameters), or None
+        self._steps_per = {}  # communication step size -> number of internal steps
+        self._out_cache = {}
+
+    # ---- declarations -------------------------------------------------------------------------
+
+    def _register(self, var, kind, getter, setter):
+        var.getter, var.setter = getter, setter
+        self.register_variable(var)
+        self._types[var.value_reference] = kind
+        self._getter[var.value_reference] = getter
+        return var
+
+    def parameter(self, name, start, description, unit=None, min=None, max=None, kind=float):
+        self.p[name] = start
+        cls = {float: RealVar, int: IntegerVar, bool: BooleanVar}[kind]
+        extra = {} if kind is bool else dict(min=min, max=max)
+        if kind is float:
+            extra["unit"] = unit
+        var = cls(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                  initial=Fmi2Initial.exact, description=description, **extra)
+        return self._register(var, kind, lambda: self.p[name], lambda v: self._set_parameter(name, v, kind))
+
+    def input(self, name, start, description, unit=None, min=None, max=None):
+        self.u[name] = start
+        var = RealVar(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+                      description=description, unit=unit, min=min, max=max)
+        return self._register(var, float, lambda: self.u[name], lambda v: self._set_input(name, v))
+
+    def output(self, name, getter, description, unit=None, kind=float, min=None, max=None):
+        if kind is int:
+            var = IntegerVar(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
+                             description=description, min=min, max=max)
+        else:
+            var = RealVar(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+                          description=description, unit=unit, min=min, max=max)
+        return self._register(var, kind, getter, None)
+
+    def constant(self, name, value, description):
+        var = IntegerVar(name, causality=Fmi2Causality.local, variability=Fmi2Variability.constant,
+                         description=description)
+        return self._register(var, int, lambda: value, None)
+
+    # ---- logging ------------------------------------------------------------------------------
+
+    def error(self, message: str) -> None:
+        """Report bad input: logged with status fmi2Error (the FMU's loader then returns fmi2Error)."""
+        self.log(message, Fmi2Status.error, "logStatusError")
+
+    # ---- setters ------------------------------------------------------------------------------
+
+    def _set_parameter(self, name, value, kind):
+        if self.initialized:
+            self.error(f"{name} = {value!r}: a fixed parameter can only be set before "
+                       "fmi2ExitInitializationMode (use fmi2Reset to start over)")
+            return
+        if kind is float:
+            if not math.isfinite(value):
+                self.error(f"{name} = {value!r}: must be finite")
+                return
+            value = float(value)
+        elif kind is int:
+            value = int(value)
+        else:
+            value = bool(value)
+        self.p[name] = value
+
+    def _set_input(self, name, value):
+        if not math.isfinite(value):
+            self.error(f"{name} = {value!r}: input must be finite (value not taken)")
+            return
+        self.u[name] = float(value)
+
+    # fast paths of pythonfmu's get/set (called by the binary once per FMI call)
+    def get_real(self, vrs):
+        g = self._getter
+        return [float(g[vr]()) for vr in vrs]
+
+    def get_integer(self, vrs):
+        g = self._getter
+        return [int(g[vr]()) for vr in vrs]
+
+    def set_real(self, vrs, values):
+        for vr, v in zip(vrs, values):
+            if self._types.get(vr) is not float:
+                self.error(f"value reference {vr} is not a Real variable of {self.modelName}")
+                continue
+            self.vars[vr].setter(v)
+
+    def set_integer(self, vrs, values):
+        for vr, v in zip(vrs, values):
+            var = self.vars.get(vr)
+            if self._types.get(vr) is not int or var is None or var.setter is None:
+                self.error(f"value reference {vr} is not a settable Integer variable of {self.modelName}")
+                continue
+            var.setter(v)
+
+    def set_boolean(self, vrs, values):
+        for vr, v in zip(vrs, values):
+            var = self.vars.get(vr)
+            if self._types.get(vr) is not bool or var is None or var.setter is None:
+                self.error(f"value reference {vr} is not a settable Boolean variable of {self.modelName}")
+                continue
+            var.setter(v)
+
+    # ---- life cycle ---------------------------------------------------------------------------
+
+    def _build(self):
+        try:
+            self.stepper = self.make_stepper(dict(self.p))
+            self._failed = None
+        except ParameterError as e:
+            self.stepper = None
+            self._failed = str(e)
+            self.error(f"bad parameter: {e}")
+        except Exception as e:  # never let an exception reach pythonfmu (it would return fmi2Fatal)
+            self.stepper = None
+            self._failed = repr(e)
+            self.error(f"cannot assemble the model: {e!r}")
+        self._steps_per.clear()
+        self._out_cache.clear()
+
+    def exit_initialization_mode(self):
+        self.initialized = True
+        self._build()
+
+    def _n_steps(self, step_size):
+        n = self._steps_per.get(step_size)
+        if n is None:
+            h = self.stepper.h
+            ratio = step_size / h
+            n = round(ratio)
+            if not (step_size > 0.0) or n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
+                self.error(f"communication step size = {step_size!r} s: must be a positive multiple of "
+                           f"the internal step h = {h!r} s (parameter 'h')")
+                return None
+            self._steps_per[step_size] = n
+        return n
+
+    def do_step(self, current_time, step_size):
+        st = self.stepper
+        if st is None:
+            self.error(self._failed and f"the model could not be assembled: {self._failed}"
+                       or "fmi2DoStep before fmi2ExitInitializationMode")
+            return False
+        n = self._n_steps(step_size)
+        if n is None:
+            return False
+        if abs(current_time - st.time) > 1e-9 * max(1.0, abs(current_time)) + 1e-6 * st.h:
+            self.error(f"currentCommunicationPoint = {current_time!r} s does not match the FMU time "
+                       f"{st.time!r} s (restore a saved FMU state to go back in time)")
+            return False
+        try:
+            self.advance(st, n, self.u)
+        except ParameterError as e:
+            self.error(f"bad input: {e}")
+            return False
+        except Exception as e:
+            self.error(f"step failed: {e!r}")
+            return False
+        self._out_cache.clear()
+        return True
+
+    def cached(self, key, compute):
+        """Output read once per communication step (e.g. the node speed vector)."""
+        v = self._out_cache.get(key)
+        if v is None:
+            v = self._out_cache[key] = compute()
+        return v
+
+    def node_getter(self, i):
+        """Getter for node_speed[i + 1]; the speed vector is read from the core once per step."""
+        def get():
+            st = self.stepper
+            if st is None:
+                return 0.0
+            return self.cached("node_speeds", lambda: st.node_speeds)[i]
+        return get
+
+    def value(self, read):
+        """Getter for a core output; 0 before the model is assembled."""
+        def get():
+            st = self.stepper
+            return 0.0 if st is None else read(st)
+        return get
+
+    # ---- FMU state ----------------------------------------------------------------------------
+
+    def _get_fmu_state(self):
+        st = self.stepper
+        return {
+            "model": self.modelName,
+            "p": dict(self.p),
+            "u": dict(self.u),
+            "initialized": self.initialized,
+            "core": None if st is None else st.get_state().copy(),
+        }
+
+    def _set_fmu_state(self, state):
+        if not isinstance(state, dict) or state.get("model") != self.modelName:
+            reason = state.get("error") if isinstance(state, dict) else None
+            self.error(f"FMU state rejected: {reason or 'not a state of ' + str(self.modelName)}")
+            return
+        self.p = dict(state["p"])
+        self.u = dict(state["u"])
+        self.initialized = state["initialized"]
+        core = state["core"]
+        if core is None:
+            self.stepper = None
+            self._failed = None
+            return
+        self._build()
+        if self.stepper is not None:
+            try:
+                self.stepper.set_state(core)
+            except Exception as e:
+                self.error(f"FMU state rejected by the core: {e!r}")
+        self._out_cache.clear()
+
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        import numpy as np
+
+        core = state["core"]
+        meta = {k: v for k, v in state.items() if k != "core"}
+        meta["n"] = -1 if core is None else int(core.size)
+        head = json.dumps(meta, allow_nan=False).encode()
+        body = b"" if core is None else np.ascontiguousarray(core, dtype="<f8").tobytes()
+        return STATE_MAGIC + struct.pack("<I", len(head)) + head + body
+
+    @staticmethod
+    def _fmu_state_from_bytes(data):
+        import numpy as np
+
+        try:
+            if data[:8] != STATE_MAGIC:
+                raise ValueError("not a serialized drillstring FMU state")
+            (n_head,) = struct.unpack("<I", data[8:12])
+            meta = json.loads(data[12:12 + n_head].decode())
+            n = meta.pop("n")
+            body = data[12 + n_head:]
+            if n < 0:
+                core = None
+            else:
+                if len(body) != 8 * n:
+                    raise ValueError("truncated FMU state")
+                core = np.frombuffer(body, dtype="<f8").astype(np.float64)
+            meta["core"] = core
+            return meta
+        except Exception as e:  # handed to _set_fmu_state, which logs it
+            return {"model": None, "error": f"cannot deserialize FMU state: {e}"}
+
+    # ---- build-time helper --------------------------------------------------------------------
+
+    @classmethod
+    def warm_up(cls, resources, seconds=0.05, step=None):
+        """Run the slave briefly (used by build_fmu.py so the numba cache is shipped in the FMU)."""
+        s = cls(instance_name="warmup", resources=str(resources))
+        s.exit_initialization_mode()
+        if s.stepper is None:
+            raise RuntimeError(f"warm-up of {cls.__name__} failed: {s.log_queue[-1].msg}")
+        t0 = time.perf_counter()
+        dt = step or s.stepper.h * 10
+        t = 0.0
+        for _ in range(max(1, int(round(seconds / dt)))):
+            if not s.do_step(t, dt):
+                raise RuntimeError(f"warm-up of {cls.__name__} failed: {s.log_queue[-1].msg}")
+            t += dt
+        return time.perf_counter() - t0
+
+
+# --------------------------------------------------------------------------------------------------
+# parameter groups shared by DrillString and DrillStringLumped (names -> core objects, no physics)
+# --------------------------------------------------------------------------------------------------
+
+SECTION_FIELDS = (
+    # (suffix, Section attribute, unit, description)
+    ("length", "length", "m", "length of the {what}"),
+    ("outer_diameter", "outer_diameter", "m", "outer diameter D of the {what}"),
+    ("inner_diameter", "inner_diameter", "m", "inner diameter d of the {what} (0 <= d < D)"),
+    ("density", "density", "kg/m3", "steel density rho of the {what}"),
+    ("shear_modulus", "shear_modulus", "Pa", "shear modulus G of the {what}"),
+)
+SECTIONS = (("pipe", "drill pipe section (top)"), ("collar", "drill collar section (BHA, at the bit)"))
+
+
+def declare_string_parameters(slave, geometry, friction):
+    """Parameters of every section's geometry and material, and of the bit-rock friction."""
+    for (prefix, what), section in zip(SECTIONS, geometry.sections):
+        for suffix, attr, unit, text in SECTION_FIELDS:
+            lo = 0.0 if suffix == "inner_diameter" else None
+            slave.parameter(f"{prefix}_{suffix}", float(getattr(section, attr)), text.format(what=what),
+                            unit=unit, min=lo)
+    slave.parameter("mu_static", friction.mu_static, "static friction coefficient mu_s of the bit-rock contact",
+                    unit="1", min=0.0)
+    slave.parameter("mu_kinetic", friction.mu_kinetic,
+                    "kinetic (Coulomb) friction coefficient mu_c, 0 < mu_c <= mu_s", unit="1", min=0.0)
+    slave.parameter("gamma", friction.decay,
+                    "decay coefficient gamma of mu(v) = mu_c + (mu_s - mu_c) exp(-gamma v): s/rad when "
+                    "friction_speed = 0 (v = bit angular speed), s/m when friction_speed = 1 (v = slip rate "
+                    "R_b |omega_b|); no unit attribute because its unit depends on friction_speed", min=0.0)
+    slave.parameter("bit_radius", friction.bit_radius, "bit radius R_b", unit="m", min=0.0)
+    slave.parameter("friction_speed", 0 if friction.friction_speed == "angular" else 1,
+                    "speed the friction decay uses: 0 = bit angular speed [rad/s] (paper Eq. 2), "
+                    "1 = slip rate R_b |omega_b| [m/s]", kind=int, min=0, max=1)
+
+
+def string_geometry(p, elements):
+    """StringGeometry from the parameter dict and the build-time element counts."""
+    from drillstring.geometry import Section, StringGeometry
+
+    sections = []
+    for (prefix, what), n in zip(SECTIONS, elements):
+        sections.append(Section(what.split(" (")[0], p[f"{prefix}_length"], p[f"{prefix}_outer_diameter"],
+                                p[f"{prefix}_inner_diameter"], p[f"{prefix}_density"],
+                                p[f"{prefix}_shear_modulus"], n))
+    return StringGeometry(tuple(sections))
+
+
+def bit_friction(p):
+    from drillstring.friction import BitRockFriction
+
+    kinds = {0: "angular", 1: "slip_rate"}
+    # an out-of-range code is handed on as is: the core rejects it naming friction_speed and the value
+    kind = kinds.get(p["friction_speed"], p["friction_speed"])
+    return BitRockFriction(mu_static=p["mu_static"], mu_kinetic=p["mu_kinetic"], decay=p["gamma"],
+                           bit_radius=p["bit_radius"], friction_speed=kind)
+
+
+def declare_string_outputs(slave, n_nodes):
+    """The outputs DrillString and DrillStringLumped share (same names, same meaning)."""
+    v = slave.value
+    slave.output("bit_speed", v(lambda s: s.bit_speed), "angular speed of the bit", unit="rad/s")
+    slave.output("bit_torque", v(lambda s: s.bit_torque),
+                 "torque on bit (> 0 resists forward rotation), average over the last internal step", unit="N.m")
+    slave.output("surface_torque", v(lambda s: s.surface_torque),
+                 "torque the string applies to the top drive (> 0 in normal drilling), average over the "
+                 "last internal step; connect to TopDrive.load_torque", unit="N.m")
+    slave.output("twist", v(lambda s: s.twist), "twist of the string: top angle minus bit angle", unit="rad")
+    slave.output("bit_mode", lambda: 0 if slave.stepper is None else slave.stepper.bit_mode,
+                 "bit mode: -1 backward slip, 0 stuck, 1 forward slip", kind=int, min=-1, max=1)
+    slave.output("energy_dissipated", v(lambda s: s.energy["dissipated"]),
+                 "energy dissipated since the start by viscous damping and bit-rock friction", unit="J")
+    for i in range(n_nodes):
+        where = "top (rotary table)" if i == 0 else "bit" if i == n_nodes - 1 else f"node {i} from the top"
+        slave.output(f"node_speed[{i + 1}]", slave.node_getter(i), f"angular speed at the {where}",
+                     unit="rad/s")

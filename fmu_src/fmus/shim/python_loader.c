@@ -1,0 +1,287 @@
+/*
+ * FMI 2.0 loader placed in front of pythonfmu's binary (binaries/linux64/<id>.so).
+ *
+ * pythonfmu's libpythonfmu-export.so does not link libpython: it only works in a process that has
+ * already loaded Python (fmpy, a Python script).  This loader makes the FMU work in any host:
+ *
+ *  1. At the first fmi2Instantiate it reads <resources>/python_env.txt (written by build_fmu.py:
+ *     the interpreter, libpython and the Python version the FMU was built with).
+ *  2. If the process has no Python yet, it dlopen()s that libpython with RTLD_GLOBAL (so that the
+ *     extension modules numpy, numba, ... resolve their Py* symbols), initialises the interpreter
+ *     with the recorded executable as program name (so sys.prefix, the venv and its site-packages
+ *     come out as at build time) and releases the GIL.  If the host already runs a Python of
+ *     another major.minor version it refuses with a logged fatal message instead of crashing.
+ *  3. It dlopen()s pythonfmu's binary (<id>_pythonfmu.so next to this file, RTLD_LOCAL, so
+ *     several of our FMUs live side by side) and forwards every FMI call to it.
+ *
+ * Exit-time abort of pythonfmu FMUs in C hosts ("free(): corrupted unsorted chunks", reported in
+ * libgfortran's close_units destructor when numpy/scipy are loaded): pythonfmu keeps its PyState in
+ * a static std::shared_ptr.  At exit() the C++ exit handlers destroy that shared_ptr (deleting the
+ * PyState), and afterwards the library destructor onLibraryUnload() -> finalizePythonInterpreter()
+ * assigns nullptr to the already destroyed shared_ptr, which still holds the stale pointer: the
+ * control block is released a second time (use after free, double free; valgrind shows it), the
+ * heap is corrupted and the next free() of any library aborts.  The loader calls the core's exported
+ * finalizePythonInterpreter() right after every successful instantiation instead: the PyState it
+ * drops owns nothing (Python was already running, so pythonfmu never initialised or finalises it),
+ * the static shared_ptr is empty from then on, and both exit-time releases are harmless.
+ *
+ * The interpreter this loader starts is never finalised (Py_Finalize at exit with numpy/numba
+ * loaded is itself unsafe in embedders); the OS reclaims it at exit, as with os._exit.
+ *
+ * It also maps errors: the Python slave logs bad input with status fmi2Error and returns without
+ * raising (a Python exception would make pythonfmu return fmi2Fatal); the loader sees the logged
+ * status and returns fmi2Error for that call, so the host can reset or free the instance.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <wchar.h>
+
+#include "fmi2Functions.h"
+
+typedef struct {
+    fmi2Component inner;
+    fmi2CallbackFunctions host;
+    fmi2CallbackFunctions mine;
+    fmi2Status worst; /* worst status the slave logged during the current call */
+} Wrap;
+
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+static void *core;
+static void (*p_finalize)(void); /* pythonfmu's finalizePythonInterpreter(), if exported */
+
+#define FMI_FUNCTIONS(X)                                                                                     \
+    X(fmi2Instantiate) X(fmi2FreeInstance) X(fmi2SetDebugLogging) X(fmi2SetupExperiment)                   \
+    X(fmi2EnterInitializationMode) X(fmi2ExitInitializationMode) X(fmi2Terminate) X(fmi2Reset)              \
+    X(fmi2GetReal) X(fmi2GetInteger) X(fmi2GetBoolean) X(fmi2GetString) X(fmi2SetReal) X(fmi2SetInteger)    \
+    X(fmi2SetBoolean) X(fmi2SetString) X(fmi2GetFMUstate) X(fmi2SetFMUstate) X(fmi2FreeFMUstate)            \
+    X(fmi2SerializedFMUstateSize) X(fmi2SerializeFMUstate) X(fmi2DeSerializeFMUstate)                       \
+    X(fmi2GetDirectionalDerivative) X(fmi2SetRealInputDerivatives) X(fmi2GetRealOutputDerivatives)          \
+    X(fmi2DoStep) X(fmi2CancelStep) X(fmi2GetStatus) X(fmi2GetRealStatus) X(fmi2GetIntegerStatus)           \
+    X(fmi2GetBooleanStatus) X(fmi2GetStringStatus)
+
+#define DECLARE(name) static name##TYPE *p_##name;
+FMI_FUNCTIONS(DECLARE)
+
+static void say(const fmi2CallbackFunctions *cb, fmi2String inst, fmi2Status s, const char *msg)
+{
+    if (cb && cb->logger)
+        cb->logger(cb->componentEnvironment, inst, s, "logStatusFatal", msg);
+    else
+        fprintf(stderr, "%s: %s\n", inst ? inst : "FMU", msg);
+}
+
+/* value of "key=..." in the recorded environment file, or NULL */
+static char *env_value(const char *text, const char *key, char *out, size_t n)
+{
+    size_t k = strlen(key);
+    for (const char *p = text; p && *p; p = strchr(p, '\n') ? strchr(p, '\n') + 1 : NULL) {
+        if (strncmp(p, key, k) == 0 && p[k] == '=') {
+            const char *v = p + k + 1;
+            size_t len = strcspn(v, "\r\n");
+            if (len >= n) len = n - 1;
+            memcpy(out, v, len);
+            out[len] = 0;
+            return out;
+        }
+    }
+    return NULL;
+}
+
+static int ensure_core(const char *resources, const fmi2CallbackFunctions *cb, fmi2String inst)
+{
+    char msg[8192], text[16384] = "", path[4096], exe[4096] = "", lib[4096] = "", ver[64] = "", soname[256] = "";
+    if (core) return 0;
+
+    snprintf(path, sizeof path, "%s/python_env.txt", resources);
+    FILE *f = fopen(path, "r");
+    if (f) {
+        size_t got = fread(text, 1, sizeof text - 1, f);
+        text[got] = 0;
+        fclose(f);
+    }
+    env_value(text, "executable", exe, sizeof exe);
+    env_value(text, "libpython", lib, sizeof lib);
+    env_value(text, "libpython_soname", soname, sizeof soname);
+    env_value(text, "version", ver, sizeof ver);
+    const char *override = getenv("DRILLSTRING_FMU_PYTHON"); /* optional: another interpreter to use */
+    if (override && *override) snprintf(exe, sizeof exe, "%s", override);
+
+    int (*is_init)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    if (!is_init) {
+        void *h = NULL;
+        if (*lib) h = dlopen(lib, RTLD_NOW | RTLD_GLOBAL);
+        if (!h && *soname) h = dlopen(soname, RTLD_NOW | RTLD_GLOBAL);
+        if (!h) {
+            snprintf(msg, sizeof msg,
+                     "cannot load the Python library (tried '%s' and '%s'): %s. This FMU needs Python %s "
+                     "with numpy, scipy and numba; see documentation/fmu.md",
+                     lib, soname, dlerror(), ver);
+            say(cb, inst, fmi2Fatal, msg);
+            return -1;
+        }
+        is_init = (int (*)(void))dlsym(h, "Py_IsInitialized");
+    }
+    const char *(*get_version)(void) = (const char *(*)(void))dlsym(RTLD_DEFAULT, "Py_GetVersion");
+    if (get_version && *ver) {
+        const char *running = get_version();
+        size_t k = strlen(ver);
+        if (strncmp(running, ver, k) != 0 || (running[k] != '.' && running[k] != ' ' && running[k] != 0)) {
+            snprintf(msg, sizeof msg, "this FMU was built for Python %s but the host runs Python %s", ver, running);
+            say(cb, inst, fmi2Fatal, msg);
+            return -1;
+        }
+    }
+    if (is_init && !is_init()) {
+        wchar_t *(*decode)(const char *, size_t *) = (wchar_t * (*)(const char *, size_t *)) dlsym(RTLD_DEFAULT, "Py_DecodeLocale");
+        void (*set_name)(const wchar_t *) = (void (*)(const wchar_t *))dlsym(RTLD_DEFAULT, "Py_SetProgramName");
+        void (*init)(int) = (void (*)(int))dlsym(RTLD_DEFAULT, "Py_InitializeEx");
+        void *(*save)(void) = (void *(*)(void))dlsym(RTLD_DEFAULT, "PyEval_SaveThread");
+        if (!init || !save) {
+            say(cb, inst, fmi2Fatal, "the loaded Python library lacks Py_InitializeEx/PyEval_SaveThread");
+            return -1;
+        }
+        if (*exe && decode && set_name) set_name(decode(exe, NULL)); /* kept alive: Python keeps the pointer */
+        init(0);  /* 0: leave the host's signal handlers alone */
+        save();   /* release the GIL; pythonfmu takes it with PyGILState_Ensure on every call */
+    }
+
+    Dl_info info;
+    if (!dladdr((void *)&ensure_core, &info) || !info.dli_fname) {
+        say(cb, inst, fmi2Fatal, "cannot locate the FMU binary");
+        return -1;
+    }
+    snprintf(path, sizeof path, "%s", info.dli_fname);
+    char *dot = strrchr(path, '.');
+    if (dot && strcmp(dot, ".so") == 0) *dot = 0;
+    strncat(path, "_pythonfmu.so", sizeof path - strlen(path) - 1);
+    void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+        snprintf(msg, sizeof msg, "cannot load %s: %s", path, dlerror());
+        say(cb, inst, fmi2Fatal, msg);
+        return -1;
+    }
+#define RESOLVE(name)                                                                                        \
+    p_##name = (name##TYPE *)dlsym(h, #name);                                                                \
+    if (!p_##name) {                                                                                         \
+        snprintf(msg, sizeof msg, "%s lacks %s", path, #name);                                               \
+        say(cb, inst, fmi2Fatal, msg);                                                                       \
+        return -1;                                                                                           \
+    }
+    FMI_FUNCTIONS(RESOLVE)
+    p_finalize = (void (*)(void))dlsym(h, "finalizePythonInterpreter");
+    core = h;
+    return 0;
+}
+
+static void relay_logger(fmi2ComponentEnvironment env, fmi2String inst, fmi2Status s, fmi2String cat,
+                         fmi2String message, ...)
+{
+    Wrap *w = (Wrap *)env;
+    if (s > w->worst) w->worst = s;
+    if (w->host.logger) w->host.logger(w->host.componentEnvironment, inst, s, cat, message);
+}
+
+static fmi2Status mapped(Wrap *w, fmi2Status s)
+{
+    /* the slave reported bad input (logged fmi2Error, returned normally or with Discard) */
+    if (w->worst == fmi2Error && (s == fmi2OK || s == fmi2Warning || s == fmi2Discard)) return fmi2Error;
+    return s;
+}
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources_uri,
+                              const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    char resources[4096];
+    const char *r = resources_uri ? resources_uri : "";
+    if (strncmp(r, "file://", 7) == 0) r += 7;
+    if (strncmp(r, "localhost/", 10) == 0) r += 9;
+    /* decode %XX escapes of the URI */
+    size_t j = 0;
+    for (size_t i = 0; r[i] && j < sizeof resources - 1; i++) {
+        if (r[i] == '%' && r[i + 1] && r[i + 2]) {
+            char hex[3] = {r[i + 1], r[i + 2], 0};
+            resources[j++] = (char)strtol(hex, NULL, 16);
+            i += 2;
+        } else {
+            resources[j++] = r[i];
+        }
+    }
+    resources[j] = 0;
+    while (j > 1 && resources[j - 1] == '/') resources[--j] = 0;
+
+    pthread_mutex_lock(&lock);
+    int ok = ensure_core(resources, cb, name);
+    pthread_mutex_unlock(&lock);
+    if (ok != 0) return NULL;
+
+    Wrap *w = (Wrap *)calloc(1, sizeof(Wrap));
+    if (!w) return NULL;
+    if (cb) w->host = *cb;
+    w->mine = w->host;
+    w->mine.logger = relay_logger;
+    w->mine.componentEnvironment = w;
+    /* pythonfmu strips "file://" and turns %20 into spaces itself: hand it a plain file URI */
+    char uri[4200];
+    snprintf(uri, sizeof uri, "file://%s", resources);
+    pthread_mutex_lock(&lock);
+    w->inner = p_fmi2Instantiate(name, type, guid, uri, &w->mine, visible, loggingOn);
+    if (w->inner && p_finalize) p_finalize(); /* see the exit-time abort note at the top */
+    pthread_mutex_unlock(&lock);
+    if (!w->inner) {
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    Wrap *w = (Wrap *)c;
+    if (!w) return;
+    p_fmi2FreeInstance(w->inner);
+    free(w);
+}
+
+#define W ((Wrap *)c)
+#define FORWARD(call)                                                                                        \
+    if (!c) return fmi2Error;                                                                                \
+    W->worst = fmi2OK;                                                                                       \
+    return mapped(W, call)
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) { FORWARD(p_fmi2SetDebugLogging(W->inner, on, n, cats)); }
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fmi2Real t0, fmi2Boolean sd, fmi2Real t1) { FORWARD(p_fmi2SetupExperiment(W->inner, td, tol, t0, sd, t1)); }
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) { FORWARD(p_fmi2EnterInitializationMode(W->inner)); }
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) { FORWARD(p_fmi2ExitInitializationMode(W->inner)); }
+fmi2Status fmi2Terminate(fmi2Component c) { FORWARD(p_fmi2Terminate(W->inner)); }
+fmi2Status fmi2Reset(fmi2Component c) { FORWARD(p_fmi2Reset(W->inner)); }
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) { FORWARD(p_fmi2GetReal(W->inner, vr, n, v)); }
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) { FORWARD(p_fmi2GetInteger(W->inner, vr, n, v)); }
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) { FORWARD(p_fmi2GetBoolean(W->inner, vr, n, v)); }
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) { FORWARD(p_fmi2GetString(W->inner, vr, n, v)); }
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) { FORWARD(p_fmi2SetReal(W->inner, vr, n, v)); }
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) { FORWARD(p_fmi2SetInteger(W->inner, vr, n, v)); }
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) { FORWARD(p_fmi2SetBoolean(W->inner, vr, n, v)); }
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) { FORWARD(p_fmi2SetString(W->inner, vr, n, v)); }
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { FORWARD(p_fmi2GetFMUstate(W->inner, s)); }
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { FORWARD(p_fmi2SetFMUstate(W->inner, s)); }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { FORWARD(p_fmi2FreeFMUstate(W->inner, s)); }
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) { FORWARD(p_fmi2SerializedFMUstateSize(W->inner, s, n)); }
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) { FORWARD(p_fmi2SerializeFMUstate(W->inner, s, b, n)); }
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) { FORWARD(p_fmi2DeSerializeFMUstate(W->inner, b, n, s)); }
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu, const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[]) { FORWARD(p_fmi2GetDirectionalDerivative(W->inner, u, nu, z, nz, dv, dz)); }
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer o[], const fmi2Real v[]) { FORWARD(p_fmi2SetRealInputDerivatives(W->inner, vr, n, o, v)); }
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer o[], fmi2Real v[]) { FORWARD(p_fmi2GetRealOutputDerivatives(W->inner, vr, n, o, v)); }
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet) { FORWARD(p_fmi2DoStep(W->inner, t, h, noSet)); }
+fmi2Status fmi2CancelStep(fmi2Component c) { FORWARD(p_fmi2CancelStep(W->inner)); }
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v) { FORWARD(p_fmi2GetStatus(W->inner, k, v)); }
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v) { FORWARD(p_fmi2GetRealStatus(W->inner, k, v)); }
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) { FORWARD(p_fmi2GetIntegerStatus(W->inner, k, v)); }
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) { FORWARD(p_fmi2GetBooleanStatus(W->inner, k, v)); }
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v) { FORWARD(p_fmi2GetStringStatus(W->inner, k, v)); }
