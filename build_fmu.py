@@ -148,15 +148,36 @@ def compile_loader(workdir: Path) -> Path | None:
     return out
 
 
-def stage_core(stage: Path, tag: str) -> Path:
+def snapshot_core(work: Path) -> Path:
+    """One copy of the core for the whole build (the digest and every FMU use the same files)."""
+    snap = work / "core_snapshot" / "drillstring"
+    shutil.copytree(CORE_SRC, snap, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc"))
+    return snap
+
+
+def stage_core(stage: Path, tag: str, snapshot: Path) -> Path:
     root = stage / f"dscore_{tag}"
-    shutil.copytree(CORE_SRC, root / "drillstring",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc"))
+    shutil.copytree(snapshot, root / "drillstring")
     return root
 
 
+class _ModulesSwapped:
+    """Hide an already imported ``drillstring`` while pythonfmu imports the staged slave in this process
+    (the staged slave then imports the staged core), and put everything back afterwards."""
+
+    def __enter__(self):
+        self.saved = {k: sys.modules.pop(k) for k in list(sys.modules)
+                      if k == "drillstring" or k.startswith("drillstring.")}
+        return self
+
+    def __exit__(self, *exc):
+        for k in [k for k in sys.modules if k == "drillstring" or k.startswith("drillstring.")]:
+            del sys.modules[k]
+        sys.modules.update(self.saved)
+        return False
+
+
 def write_core_manifest(root: Path, digest: str) -> None:
-    sys.path.insert(0, str(FMU_SRC))
     version = "unknown"
     for line in (root / "drillstring" / "__init__.py").read_text().splitlines():
         if line.startswith("__version__"):
@@ -282,7 +303,7 @@ See fmu.md.</p>
 # --------------------------------------------------------------------------------------------------
 
 def build_one(model: str, out: Path, options: dict, loader: Path | None, env: dict, core_hash: str,
-              work: Path) -> Path:
+              work: Path, snapshot: Path) -> Path:
     from pythonfmu import FmuBuilder
 
     script_src = (FMU_SRC / f"{model}.py").read_text()
@@ -299,15 +320,16 @@ def build_one(model: str, out: Path, options: dict, loader: Path | None, env: di
     (stage / f"{plumbing_module}.py").write_text(plumbing_src)
     (stage / "build_options.json").write_text(json.dumps(options, indent=1))
     (stage / "python_env.txt").write_text("".join(f"{k}={v}\n" for k, v in env.items()))
-    core_root = stage_core(stage, tag)
+    core_root = stage_core(stage, tag, snapshot)
     write_core_manifest(core_root, core_hash)
     seconds = warm_up(stage, module, model)
 
-    built = FmuBuilder.build_FMU(
-        stage / f"{module}.py", dest=work / f"{model}_raw.fmu",
-        project_files=[stage / f"{plumbing_module}.py", core_root, stage / "build_options.json",
-                       stage / "python_env.txt"],
-        canHandleVariableCommunicationStepSize=True, canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+    with _ModulesSwapped():
+        built = FmuBuilder.build_FMU(
+            stage / f"{module}.py", dest=work / f"{model}_raw.fmu",
+            project_files=[stage / f"{plumbing_module}.py", core_root, stage / "build_options.json",
+                           stage / "python_env.txt"],
+            canHandleVariableCommunicationStepSize=True, canGetAndSetFMUstate=True, canSerializeFMUstate=True)
     sys.modules.pop(module, None)
     sys.modules.pop(plumbing_module, None)
 
@@ -352,15 +374,16 @@ def build(out: Path, pipe_elements: int = 64, collar_elements: int = 32, only=No
     if pipe_elements < 1 or collar_elements < 1:
         raise SystemExit(f"element counts must be >= 1 (got pipe {pipe_elements}, collar {collar_elements})")
     env = python_env()
-    core_hash = core_digest(CORE_SRC)
     results = []
     with tempfile.TemporaryDirectory(prefix="dsfmu_build_") as td:
         work = Path(td)
+        snapshot = snapshot_core(work)
+        core_hash = core_digest(snapshot)
         loader = compile_loader(work)
         for model in only or MODELS:
             options = {"pipe_elements": pipe_elements, "collar_elements": collar_elements} \
                 if model == "DrillString" else {}
-            results.append(build_one(model, out, options, loader, env, core_hash, work))
+            results.append(build_one(model, out, options, loader, env, core_hash, work, snapshot))
     return results
 
 

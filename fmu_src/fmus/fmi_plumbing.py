@@ -19,6 +19,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import struct
 import sys
 import time
@@ -166,6 +167,8 @@ class CoreSlave(_PythonFmuSlave):
 
     author = "drillstring project"
     license = "MIT"
+    # core field name -> FMU variable name, where they differ (see variable_for)
+    field_names = {"decay": "gamma", "alpha": "rayleigh_alpha", "beta": "rayleigh_beta", "mode": "soft_mode"}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -283,14 +286,26 @@ class CoreSlave(_PythonFmuSlave):
 
     # ---- life cycle ---------------------------------------------------------------------------
 
+    def variable_for(self, field: str) -> str:
+        """The FMU variable a core ParameterError field refers to (e.g. sections[0] ... .density ->
+        pipe_density)."""
+        m = re.match(r"sections\[(\d+)\][^.]*\.(\w+)$", field)
+        if m and int(m.group(1)) < len(SECTIONS):
+            return f"{SECTIONS[int(m.group(1))][0]}_{m.group(2)}"
+        return self.field_names.get(field, field)
+
+    def describe(self, e: ParameterError) -> str:
+        name = self.variable_for(e.field)
+        return f"{name} = {e.value!r}: {e.reason}"
+
     def _build(self):
         try:
             self.stepper = self.make_stepper(dict(self.p))
             self._failed = None
         except ParameterError as e:
             self.stepper = None
-            self._failed = str(e)
-            self.error(f"bad parameter: {e}")
+            self._failed = self.describe(e)
+            self.error(f"bad parameter: {self._failed}")
         except Exception as e:  # never let an exception reach pythonfmu (it would return fmi2Fatal)
             self.stepper = None
             self._failed = repr(e)
@@ -331,7 +346,7 @@ class CoreSlave(_PythonFmuSlave):
         try:
             self.advance(st, n, self.u)
         except ParameterError as e:
-            self.error(f"bad input: {e}")
+            self.error(f"bad input: {self.describe(e)}")
             return False
         except Exception as e:
             self.error(f"step failed: {e!r}")

@@ -31,6 +31,11 @@
  * It also maps errors: the Python slave logs bad input with status fmi2Error and returns without
  * raising (a Python exception would make pythonfmu return fmi2Fatal); the loader sees the logged
  * status and returns fmi2Error for that call, so the host can reset or free the instance.
+ *
+ * Logging: pythonfmu drops every message while debug logging is off, errors included.  The loader
+ * runs pythonfmu with logging always on and filters itself: messages with status fmi2Warning or worse
+ * always reach the host's logger (as the FMI standard expects for errors); the others only when the
+ * host switched debug logging on (loggingOn / fmi2SetDebugLogging, with its category list).
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -47,6 +52,9 @@ typedef struct {
     fmi2CallbackFunctions host;
     fmi2CallbackFunctions mine;
     fmi2Status worst; /* worst status the slave logged during the current call */
+    fmi2Boolean logging; /* the host's debug-logging switch */
+    size_t ncat;         /* the host's categories (0: all) */
+    char **cat;
 } Wrap;
 
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
@@ -182,7 +190,20 @@ static void relay_logger(fmi2ComponentEnvironment env, fmi2String inst, fmi2Stat
 {
     Wrap *w = (Wrap *)env;
     if (s > w->worst) w->worst = s;
-    if (w->host.logger) w->host.logger(w->host.componentEnvironment, inst, s, cat, message);
+    int wanted = s >= fmi2Warning;
+    if (!wanted && w->logging) {
+        wanted = w->ncat == 0;
+        for (size_t i = 0; i < w->ncat && !wanted; i++) wanted = cat && strcmp(cat, w->cat[i]) == 0;
+    }
+    if (wanted && w->host.logger) w->host.logger(w->host.componentEnvironment, inst, s, cat, message);
+}
+
+static void clear_categories(Wrap *w)
+{
+    for (size_t i = 0; i < w->ncat; i++) free(w->cat[i]);
+    free(w->cat);
+    w->cat = NULL;
+    w->ncat = 0;
 }
 
 static fmi2Status mapped(Wrap *w, fmi2Status s)
@@ -227,11 +248,12 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     w->mine = w->host;
     w->mine.logger = relay_logger;
     w->mine.componentEnvironment = w;
+    w->logging = loggingOn;
     /* pythonfmu strips "file://" and turns %20 into spaces itself: hand it a plain file URI */
     char uri[4200];
     snprintf(uri, sizeof uri, "file://%s", resources);
     pthread_mutex_lock(&lock);
-    w->inner = p_fmi2Instantiate(name, type, guid, uri, &w->mine, visible, loggingOn);
+    w->inner = p_fmi2Instantiate(name, type, guid, uri, &w->mine, visible, fmi2True); /* filtered in relay_logger */
     if (w->inner && p_finalize) p_finalize(); /* see the exit-time abort note at the top */
     pthread_mutex_unlock(&lock);
     if (!w->inner) {
@@ -246,6 +268,7 @@ void fmi2FreeInstance(fmi2Component c)
     Wrap *w = (Wrap *)c;
     if (!w) return;
     p_fmi2FreeInstance(w->inner);
+    clear_categories(w);
     free(w);
 }
 
@@ -255,7 +278,20 @@ void fmi2FreeInstance(fmi2Component c)
     W->worst = fmi2OK;                                                                                       \
     return mapped(W, call)
 
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) { FORWARD(p_fmi2SetDebugLogging(W->inner, on, n, cats)); }
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[])
+{
+    /* kept here: pythonfmu stays at "all on" so that errors are never lost (see relay_logger) */
+    if (!c) return fmi2Error;
+    clear_categories(W);
+    W->logging = on;
+    if (n > 0 && cats) {
+        W->cat = (char **)calloc(n, sizeof(char *));
+        if (!W->cat) return fmi2Error;
+        for (size_t i = 0; i < n; i++) W->cat[i] = strdup(cats[i] ? cats[i] : "");
+        W->ncat = n;
+    }
+    return fmi2OK;
+}
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fmi2Real t0, fmi2Boolean sd, fmi2Real t1) { FORWARD(p_fmi2SetupExperiment(W->inner, td, tol, t0, sd, t1)); }
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) { FORWARD(p_fmi2EnterInitializationMode(W->inner)); }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { FORWARD(p_fmi2ExitInitializationMode(W->inner)); }
