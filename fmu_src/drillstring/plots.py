@@ -1,0 +1,154 @@
+"""PNG plots of a study (matplotlib, Agg backend), after the paper's figures.
+
+Per case ``<case>.png``: bit (top row) and pipe point (bottom row): angular speed over time with the
+rotary speed dashed, phase plane (angular acceleration against angular speed; the acceleration is
+the numerical derivative of the recorded speed), normalised amplitude spectrum over the statistics
+window with the natural frequencies of the case's model dashed (Figs. 9-17).
+Per study: ``bit_time_series.png`` and ``pipe_time_series.png`` (one row per case: time series and
+phase plane, Figs. 9/10, 12/13, 15/16), ``spectra.png`` (one row per case: bit and pipe spectra,
+Figs. 11/14/17), ``amplitude_along_string.png`` (peak-to-peak amplitude against the distance above
+the bit, Fig. 19) and ``std_along_string.png`` (standard deviation, Fig. 20).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .analysis import spectrum  # noqa: E402
+
+F_MAX = 3.0  # [Hz] spectrum plots' upper limit (the first four modes of the paper's string)
+
+
+def natural_frequencies_hz(case, n_modes: int = 10) -> np.ndarray:
+    """Natural frequencies [Hz] of the case's model (top clamped, bit free), from drillstring.modal."""
+    from .modal import fe_frequencies
+
+    system = case.system()
+    return fe_frequencies(system, min(n_modes, system.n_nodes - 1)) / (2.0 * np.pi)
+
+
+def _series(result, which):
+    run, case = result.run, result.case
+    t = run.time
+    d = 0.0 if which == "bit" else case.pipe_point
+    w = run.speed_at(d)
+    return t, w, d
+
+
+def _label(which, d):
+    return "bit" if which == "bit" else f"{d:g} m above the bit"
+
+
+def _time_series(ax, result, which):
+    t, w, d = _series(result, which)
+    lo = result.case.protocol.statistics_window[0]
+    m = t >= lo - 1e-9
+    ax.plot(t[m], w[m], lw=0.7)
+    ax.axhline(result.case.rotary_speed_value, ls="--", color="k", lw=0.8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("angular speed [rad/s]")
+    ax.set_title(f"{result.case.name}: {_label(which, d)}", fontsize=8)
+
+
+def _phase(ax, result, which):
+    t, w, d = _series(result, which)
+    lo = result.case.protocol.steady_window[0]
+    m = t >= lo - 1e-9
+    acc = np.gradient(w, t)
+    ax.plot(w[m], acc[m], lw=0.6)
+    ax.set_xlabel("angular speed [rad/s]")
+    ax.set_ylabel("angular acceleration [rad/s²]")
+    ax.set_title(f"phase plane ({_label(which, d)}, t >= {lo:g} s)", fontsize=8)
+
+
+def _spectrum(ax, result, which, fn):
+    t, w, d = _series(result, which)
+    f, a, fd, _ = spectrum(t, w, result.case.protocol.statistics_window)
+    m = f <= F_MAX
+    ax.plot(f[m], a[m], lw=0.8)
+    for k, x in enumerate(fn[fn <= F_MAX]):
+        ax.axvline(x, ls="--", color="grey", lw=0.7, label="natural frequencies" if k == 0 else None)
+    ax.set_xlim(0, F_MAX)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("normalised amplitude")
+    ax.set_title(f"spectrum ({_label(which, d)}), f_D = {fd:.2f} Hz", fontsize=8)
+
+
+def case_plot(result, out: Path, fn) -> Path:
+    fig, axes = plt.subplots(2, 3, figsize=(15, 7), constrained_layout=True)
+    for r, which in enumerate(("bit", "pipe")):
+        _time_series(axes[r, 0], result, which)
+        _phase(axes[r, 1], result, which)
+        _spectrum(axes[r, 2], result, which, fn)
+    axes[0, 2].legend(fontsize=7, loc="upper right")
+    path = out / f"{result.case.name}.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _rows(results, out: Path, name: str, draw) -> Path:
+    n = len(results)
+    fig, axes = plt.subplots(n, 2, figsize=(11, 2.3 * n + 0.6), constrained_layout=True, squeeze=False)
+    for i, r in enumerate(results):
+        draw(axes[i], r)
+    path = out / name
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def _along(results, out: Path, key: str, ylabel: str, name: str, title: str) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
+    for r in results:
+        pts = r.analysis["points"]
+        d = [p["distance_above_bit_m"] for p in pts]
+        ax.plot(d, [p[key] for p in pts], marker="o", ms=3, lw=1, label=r.case.name)
+    ax.set_xlabel("distance above the bit [m]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=6, ncol=2)
+    path = out / name
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def study_plots(study, out: Path) -> list:
+    """Write every plot of a study; returns the paths."""
+    out = Path(out)
+    ok = [r for r in study.results if r.ok]
+    if not ok:
+        return []
+    cache = {}
+    files = []
+    for r in ok:
+        key = (r.case.model, r.case.mass, r.case.geometry)
+        if key not in cache:
+            cache[key] = natural_frequencies_hz(r.case)
+        r.natural_frequencies_hz = cache[key]
+        files.append(case_plot(r, out, cache[key]))
+
+    def ts(which):
+        def draw(ax, r):
+            _time_series(ax[0], r, which)
+            _phase(ax[1], r, which)
+        return draw
+
+    files.append(_rows(ok, out, "bit_time_series.png", ts("bit")))
+    files.append(_rows(ok, out, "pipe_time_series.png", ts("pipe")))
+    files.append(_rows(ok, out, "spectra.png", lambda ax, r: (_spectrum(ax[0], r, "bit", r.natural_frequencies_hz),
+                                                             _spectrum(ax[1], r, "pipe", r.natural_frequencies_hz))))
+    w = ok[0].case.protocol.p2p_window
+    files.append(_along(ok, out, "p2p", "peak-to-peak angular speed [rad/s]", "amplitude_along_string.png",
+                        f"peak-to-peak amplitude along the string ({w[0]:g}-{w[1]:g} s)"))
+    w = ok[0].case.protocol.statistics_window
+    files.append(_along(ok, out, "std", "standard deviation of the angular speed [rad/s]", "std_along_string.png",
+                        f"standard deviation along the string ({w[0]:g}-{w[1]:g} s)"))
+    return files

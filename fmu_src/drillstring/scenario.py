@@ -1,0 +1,844 @@
+"""Scenario files: one study (a list of cases) per TOML file, validated before any run.
+
+A scenario file holds the case parameters at its top level (shared by every case), an optional
+``[sweep]`` table whose leaves are lists (the cases are the Cartesian product of the lists) and an
+optional array ``[[case]]`` of per-case overrides (each with a ``name``).  The cases of the study are
+every ``[[case]]`` (or the top level alone if there is none) times every point of the sweep; a key may
+not be both swept and overridden in a case.  ``friction.friction_speed = "both"`` splits every case
+into an ``angular`` and a ``slip_rate`` case.  Tables merge key by key (a case overriding
+``rotary_speed.value`` keeps the file's ``rotary_speed.ramp_time``); ``geometry.sections`` and lists
+are replaced whole.
+
+Every mistake is reported before anything runs, as a ``ScenarioError`` (a ``ParameterError``)
+whose message names the file, the key path and the value, e.g.
+``scenarios/x.toml: case[1] (soft).topdrive.mode = 'sofft': must be one of ('stiff', 'soft')``.
+``ScenarioError.kind`` classifies it: ``file`` (missing/unreadable), ``syntax`` (not TOML),
+``unknown_key``, ``type``, ``value`` (impossible value), ``missing`` (required key absent),
+``conflict`` (keys that cannot go together).
+
+Keys (SI units; defaults in brackets)
+-------------------------------------
+[scenario]
+  name                 study name [file stem]; results go to results/<name>/ (letters, digits, _ . -)
+  description          free text, copied into the report [""]
+  engine               "fmu" (the FMUs through the fmpy master, the product default) or "core" (the
+                       same physics in-process) ["fmu"]
+  paper                which part of the paper the study reproduces, for the report: "table4",
+                       "table5", "table7", "fig6", "field" or "none" ["none"]
+
+Case keys (top level, in [[case]] tables, or as lists under [sweep])
+  name                 case name (only in [[case]]) [case<i>]; sweep values are appended to it
+  model                "fe" (finite elements), "lumped" (the paper's 5-DOF model, Eq. 7-10) or
+                       "reference" (the standalone RK45 5-DOF reference with Karnopp's switch,
+                       always in-process) ["fe"]
+  drive                "direct" (rotary speed prescribed at the top, the paper's protocol) or
+                       "topdrive" (top-drive inertia + PI speed controller driven by a set-point) ["direct"]
+  mass                 FE mass matrix: "consistent" or "lumped" ["consistent"] (fe model only)
+  t_end                simulated time [s] > 0, a whole multiple of 1/sample_rate [110.0]
+  communication_step   communication step of the FMU master [s] > 0, a whole multiple of internal_step
+                       dividing 1/sample_rate [0.0125]; the core engine follows the profiles at every
+                       internal step and does not use it
+  internal_step        fixed internal step h of the core stepper (inside the FMUs too) [s] [0.0005]
+  sample_rate          recording rate [Hz] > 0; 1/sample_rate must be a whole multiple of internal_step [80.0]
+  observation_points   distances above the bit [m] where speeds are recorded and analysed; speeds between
+                       nodes are interpolated linearly [fe: the paper's 13 points of Tables 4/5/7 that lie
+                       on the string; lumped/reference: the 5 nodes of the lumped model]
+  coupling_scheme      topdrive drive, fmu engine: "gauss-seidel" (top drive first) or "jacobi" ["gauss-seidel"]
+  extrapolate_inputs   topdrive drive, fmu engine: linear extrapolation of the coupled inputs [false]
+
+  [geometry]           the string from the top to the bit [the paper's Table 1 string]
+    pipe_elements      elements in the drill pipe [-] >= 1 (only without sections) [64]
+    collar_elements    elements in the drill collars [-] >= 1 (only without sections) [32]
+    [[geometry.sections]]  any number of sections, top first (the fmu engine and the lumped/reference
+                       models need exactly two: pipe, then collars); each with
+      name             label [section<i>]
+      length           section length [m] > 0 (required)
+      outer_diameter   outer diameter D [m] > 0 (required)
+      inner_diameter   inner diameter d [m], 0 <= d < D (required)
+      density          steel density [kg/m3] > 0 [7850.0]
+      shear_modulus    shear modulus G [Pa] > 0 [7.96e10]
+      elements         finite elements in the section [-] >= 1 [1]
+
+  [damping]            fe model: Rayleigh C = alpha M + beta K (paper Eq. 3-6)
+    xi                 damping ratio [-], 0 < xi < 1, at omega_i and omega_j [0.03]; with alpha and beta
+                       given it is the label reported (and must agree with them within 0.5 %)
+    omega_i            first frequency of the Rayleigh fit [rad/s] > 0 [2 pi 0.19188 = 1.205618]
+    omega_j            second frequency of the Rayleigh fit [rad/s] > 0, != omega_i [44.2]
+    alpha              mass-proportional coefficient [1/s] >= 0 (given together with beta)
+    beta               stiffness-proportional coefficient [s] >= 0 (given together with alpha)
+    c_hat              lumped/reference models: viscous damping per unit pipe length [N.m.s/rad per m]
+                       >= 0 (c_p = c_hat L_p/4, c_b = c_hat L_p/8) [0.0378]
+
+  [friction]           bit-rock friction (paper Eq. 1-2, 11-12)
+    mu_static          static coefficient mu_s [-] > 0 [0.8]
+    mu_kinetic         kinetic coefficient mu_c [-], 0 < mu_c <= mu_s [0.5]
+    gamma              decay coefficient [s/rad (angular) or s/m (slip_rate)] >= 0 [0.9]
+    bit_radius         bit radius R_b [m] > 0 [0.1555]
+    friction_speed     speed of the decay: "angular" (|omega_b|, Eq. 2 as printed), "slip_rate"
+                       (R_b |omega_b|, ABAQUS) or "both" (one case each) ["angular"]
+    stick_velocity     Karnopp band V_d [rad/s] > 0, reference model only [1e-6]
+
+  [rotary_speed]       rotary speed at the top [rad/s] (direct drive) or the top drive's speed
+                       set-point (topdrive drive); either a ramp (value, ramp_time, start, initial) or a
+                       table (times, values) (required)
+    value              final value [rad/s] >= 0
+    ramp_time          duration of the linear rise from initial to value [s] >= 0 (0: a step) [0.0]
+    start              time the rise begins [s] >= 0 [0.0]
+    initial            value before start [rad/s] >= 0 [0.0]
+    times              table times [s], >= 0, strictly increasing (linear in between, held outside)
+    values             table values [rad/s] >= 0, as many as times
+
+  [wob]                weight on bit [N], a ramp or a table like rotary_speed (required)
+    value, ramp_time, start, initial, times, values    as for rotary_speed, in N (>= 0) and s
+
+  [topdrive]           topdrive drive only (ignored by direct drive)
+    mode               controller tuning: "stiff" (high-gain PI) or "soft" (SoftSpeed) ["stiff"]
+    inertia            top-drive inertia at the quill [kg.m2] > 0 [2900.0]
+    motor_inertia      motor rotor inertia [kg.m2] >= 0 [0.0]
+    gear_ratio         motor speed / quill speed [-] > 0 [1.0]
+    kp                 proportional gain [N.m.s/rad] >= 0 [from mode]
+    ki                 integral gain [N.m/rad] >= 0 [from mode]
+    torque_limit       maximum motor torque [N.m] > 0 [60000.0]
+    lag                drive-torque time constant [s] >= 0 [0.01]
+    stick_slip_frequency   frequency the soft tuning aims at [Hz] > 0 [0.178]
+    stiff_bandwidth    speed-loop bandwidth of the stiff tuning [rad/s] > 0 [20.0]
+    bearing_damping    viscous loss of the top drive to ground [N.m.s/rad] >= 0 [0.0]
+
+  [analysis]           the paper's protocol (section 4)
+    statistics_window  [start, end] of mean, std, spectrum and stuck fraction [s] [[10, 110]]
+    p2p_window         [start, end] of the peak-to-peak amplitude [s] [[70, 90]]
+    steady_window      [start, end] of the stick-slip verdict, SSI, peak, period [s] [[70, 110]]
+    pipe_point         observation point shown as "pipe" in the plots [m above bit], one of the
+                       observation_points [the second observation point from the top]
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import itertools
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .analysis import OBSERVATION_POINTS, Protocol
+from .damping import PAPER_OMEGA_I, PAPER_OMEGA_J, Rayleigh, rayleigh_coefficients
+from .errors import ParameterError
+from .friction import BitRockFriction
+from .geometry import Section, StringGeometry, paper_string
+from .lumped import C_HAT_PAPER, LumpedParameters
+from .profiles import Ramp, Table
+from .topdrive import TopDriveParams
+
+ENGINES = ("fmu", "core")
+MODELS = ("fe", "lumped", "reference")
+DRIVES = ("direct", "topdrive")
+MASSES = ("consistent", "lumped")
+PAPER_PARTS = ("table4", "table5", "table7", "fig6", "field", "none")
+FRICTION_SPEEDS = ("angular", "slip_rate", "both")
+SCHEMES = ("gauss-seidel", "jacobi")
+TD_MODES = ("stiff", "soft")
+
+
+class ScenarioError(ParameterError):
+    """A scenario file is wrong.  ``path`` (file), ``key`` (key path), ``value``, ``reason`` and
+    ``kind`` (file, syntax, unknown_key, type, value, missing, conflict)."""
+
+    def __init__(self, path, key: str, value, reason: str, kind: str = "value"):
+        self.path = str(path)
+        self.key = key
+        self.kind = kind
+        super().__init__(key, value, reason)
+        shown = "" if value is _NOVALUE else f" = {value!r}"
+        self.args = (f"{self.path}: {key}{shown}: {reason}",)
+
+    def __str__(self):
+        return self.args[0]
+
+
+class _NoValue:
+    def __repr__(self):
+        return "<none>"
+
+
+_NOVALUE = _NoValue()
+
+
+# ------------------------------------------------------------------------------------------ schema
+@dataclass(frozen=True)
+class Key:
+    type: str            # float, int, str, bool, floats (list), pair (2 floats), sections
+    choices: tuple = ()
+
+
+def _ramp_keys():
+    return {"value": Key("float"), "ramp_time": Key("float"), "start": Key("float"), "initial": Key("float"),
+            "times": Key("floats"), "values": Key("floats")}
+
+
+SECTION_KEYS = {"name": Key("str"), "length": Key("float"), "outer_diameter": Key("float"),
+                "inner_diameter": Key("float"), "density": Key("float"), "shear_modulus": Key("float"),
+                "elements": Key("int")}
+
+CASE_SCHEMA = {
+    "model": Key("str", MODELS),
+    "drive": Key("str", DRIVES),
+    "mass": Key("str", MASSES),
+    "t_end": Key("float"),
+    "communication_step": Key("float"),
+    "internal_step": Key("float"),
+    "sample_rate": Key("float"),
+    "observation_points": Key("floats"),
+    "coupling_scheme": Key("str", SCHEMES),
+    "extrapolate_inputs": Key("bool"),
+    "geometry": {"pipe_elements": Key("int"), "collar_elements": Key("int"), "sections": Key("sections")},
+    "damping": {"xi": Key("float"), "omega_i": Key("float"), "omega_j": Key("float"), "alpha": Key("float"),
+                "beta": Key("float"), "c_hat": Key("float")},
+    "friction": {"mu_static": Key("float"), "mu_kinetic": Key("float"), "gamma": Key("float"),
+                 "bit_radius": Key("float"), "friction_speed": Key("str", FRICTION_SPEEDS),
+                 "stick_velocity": Key("float")},
+    "rotary_speed": _ramp_keys(),
+    "wob": _ramp_keys(),
+    "topdrive": {"mode": Key("str", TD_MODES), "inertia": Key("float"), "motor_inertia": Key("float"),
+                 "gear_ratio": Key("float"), "kp": Key("float"), "ki": Key("float"), "torque_limit": Key("float"),
+                 "lag": Key("float"), "stick_slip_frequency": Key("float"), "stiff_bandwidth": Key("float"),
+                 "bearing_damping": Key("float")},
+    "analysis": {"statistics_window": Key("pair"), "p2p_window": Key("pair"), "steady_window": Key("pair"),
+                 "pipe_point": Key("float")},
+}
+SCENARIO_SCHEMA = {"name": Key("str"), "description": Key("str"), "engine": Key("str", ENGINES),
+                   "paper": Key("str", PAPER_PARTS)}
+
+
+def schema_keys() -> list[str]:
+    """Every documented key path (for the documentation check)."""
+    out = [f"scenario.{k}" for k in SCENARIO_SCHEMA]
+    out.append("name")
+
+    def walk(tab, prefix):
+        for k, v in tab.items():
+            if isinstance(v, dict):
+                walk(v, prefix + k + ".")
+            else:
+                out.append(prefix + k)
+    walk(CASE_SCHEMA, "")
+    out += [f"geometry.sections.{k}" for k in SECTION_KEYS]
+    return out
+
+
+# ------------------------------------------------------------------------------------------ case
+@dataclass
+class Case:
+    """One fully resolved and validated case (core objects built)."""
+
+    name: str
+    index: int
+    model: str
+    drive: str
+    engine: str
+    mass: str
+    geometry: StringGeometry
+    damping: Rayleigh | None          # fe model
+    c_hat: float                      # lumped / reference
+    xi: float | None                  # damping-ratio label
+    friction: BitRockFriction
+    rotary_speed: Ramp | Table
+    wob: Ramp | Table
+    topdrive: TopDriveParams | None
+    t_end: float
+    communication_step: float
+    internal_step: float
+    sample_rate: float
+    observation_points: tuple
+    protocol: Protocol
+    pipe_point: float
+    coupling_scheme: str = "gauss-seidel"
+    extrapolate_inputs: bool = False
+    sweep: dict = field(default_factory=dict)     # swept key path -> value
+    raw: dict = field(default_factory=dict)       # the merged case table
+
+    @property
+    def rotary_speed_value(self) -> float:
+        p = self.rotary_speed
+        return float(p.value) if isinstance(p, Ramp) else float(p.values[-1])
+
+    @property
+    def wob_value(self) -> float:
+        p = self.wob
+        return float(p.value) if isinstance(p, Ramp) else float(p.values[-1])
+
+    @property
+    def friction_speed(self) -> str:
+        return self.friction.friction_speed
+
+    @property
+    def wob_constant(self) -> float | None:
+        p = self.wob
+        if isinstance(p, Ramp) and p.start == 0.0 and (p.ramp_time == 0.0 or p.initial == p.value):
+            return float(p.value)
+        return None
+
+    def lumped_parameters(self) -> LumpedParameters:
+        return LumpedParameters.from_geometry(self.geometry, c_hat=self.c_hat)
+
+    def system(self):
+        """The core ChainSystem of the case (fe or lumped; the reference shares the lumped one)."""
+        from .fe import fe_system
+
+        if self.model == "fe":
+            return fe_system(self.geometry, self.damping, mass=self.mass)
+        return self.lumped_parameters().system()
+
+
+@dataclass
+class Scenario:
+    name: str
+    path: str
+    description: str
+    engine: str
+    paper: str
+    cases: list
+
+    def case(self, name: str) -> Case:
+        for c in self.cases:
+            if c.name == name:
+                return c
+        raise ParameterError("case", name, f"no such case in {self.path}")
+
+
+# ------------------------------------------------------------------------------------------ loading
+def load_scenario(path, engine: str | None = None) -> Scenario:
+    """Read, check and resolve a scenario file.  ``engine`` overrides [scenario].engine."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(path, "file", str(path), "no such file", "file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(path, "file", str(path), f"cannot be read ({e})", "file") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(path, "toml", _NOVALUE, f"not valid TOML: {e}", "syntax") from None
+    return scenario_from_dict(doc, path, engine=engine)
+
+
+def scenario_from_dict(doc: dict, path="<scenario>", engine: str | None = None) -> Scenario:
+    v = _Validator(path)
+    doc = copy.deepcopy(doc)
+    head = doc.pop("scenario", {})
+    v.table(head, SCENARIO_SCHEMA, "scenario")
+    sweep = doc.pop("sweep", {})
+    if not isinstance(sweep, dict):
+        v.fail("sweep", sweep, "must be a table of lists", "type")
+    cases = doc.pop("case", None)
+    base = doc
+    v.table(base, CASE_SCHEMA, "")
+    flat_sweep = v.sweep(sweep)
+    if cases is None:
+        cases = [{}]
+        case_paths = [""]
+    else:
+        if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
+            v.fail("case", cases, "must be an array of tables ([[case]])", "type")
+        if not cases:
+            v.fail("case", cases, "at least one [[case]] is needed when the array is given", "value")
+        case_paths = []
+        for i, c in enumerate(cases):
+            nm = c.get("name")
+            p = f"case[{i}]" + (f" ({nm})" if isinstance(nm, str) else "")
+            case_paths.append(p + ".")
+            schema = dict(CASE_SCHEMA, name=Key("str"))
+            v.table(c, schema, p)
+    name = head.get("name", Path(str(path)).stem)
+    if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
+        v.fail("scenario.name", name, "use letters, digits, '_', '.', '-' only")
+    eng = engine or head.get("engine", "fmu")
+    if eng not in ENGINES:
+        raise ScenarioError(path, "engine", eng, f"must be one of {ENGINES}", "value")
+    resolved = []
+    names = set()
+    axes = list(flat_sweep.items())
+    combos = list(itertools.product(*[vals for _, vals in axes])) if axes else [()]
+    for ci, (over, cpath) in enumerate(zip(cases, case_paths)):
+        over = dict(over)
+        cname = over.pop("name", None)
+        for key, _ in axes:
+            if _has(over, key):
+                v.fail(f"{cpath}{key}", _get(over, key), f"is also swept in sweep.{key}", "conflict")
+        merged = _merge(base, over)
+        origins = _origins(base, "", over, cpath)
+        for combo in combos:
+            case = copy.deepcopy(merged)
+            corig = dict(origins)
+            sw = {}
+            for (key, vals), val in zip(axes, combo):
+                _set(case, key, val)
+                corig[key] = f"sweep.{key}[{vals.index(val)}]"
+                sw[key] = val
+            fs_list = [None]
+            if _get(case, "friction.friction_speed") == "both":
+                fs_list = ["angular", "slip_rate"]
+            for fs in fs_list:
+                c2 = copy.deepcopy(case)
+                sw2 = dict(sw)
+                if fs is not None:
+                    _set(c2, "friction.friction_speed", fs)
+                    sw2["friction.friction_speed"] = fs
+                label = cname if cname is not None else (f"case{ci}" if len(cases) > 1 or not sw2 else "")
+                parts = [label] if label else []
+                parts += [_label(k, x) for k, x in sw2.items()]
+                full = "-".join(parts) or name
+                if not re.fullmatch(r"[A-Za-z0-9_.=+-]+", full):
+                    v.fail(f"{cpath}name", full, "case names use letters, digits, '_', '.', '-', '=', '+' only")
+                if full in names:
+                    v.fail(f"{cpath}name", full, "two cases have the same name", "conflict")
+                names.add(full)
+                resolved.append(_Resolver(v, corig, full, len(resolved), eng, c2, sw2).case())
+    if not resolved:
+        v.fail("sweep", sweep, "the study has no cases", "value")
+    return Scenario(name, str(path), head.get("description", ""), eng, head.get("paper", "none"), resolved)
+
+
+def _label(key: str, value) -> str:
+    if isinstance(value, str):
+        return value
+    short = {"rotary_speed.value": "omega", "wob.value": "wob", "damping.xi": "xi", "topdrive.mode": "td",
+             "geometry.pipe_elements": "np", "geometry.collar_elements": "nc"}.get(key, key.split(".")[-1])
+    if isinstance(value, float) and value.is_integer() and abs(value) >= 1000:
+        value = int(value)
+    return f"{short}{value}"
+
+
+def _has(d, key):
+    cur = d
+    for part in key.split("."):
+        if not isinstance(cur, dict) or part not in cur:
+            return False
+        cur = cur[part]
+    return True
+
+
+def _get(d, key, default=None):
+    cur = d
+    for part in key.split("."):
+        if not isinstance(cur, dict) or part not in cur:
+            return default
+        cur = cur[part]
+    return cur
+
+
+def _set(d, key, value):
+    parts = key.split(".")
+    cur = d
+    for part in parts[:-1]:
+        cur = cur.setdefault(part, {})
+    cur[parts[-1]] = value
+
+
+def _merge(base, over):
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def _leaves(d, prefix=""):
+    for k, v in d.items():
+        if isinstance(v, dict):
+            yield from _leaves(v, prefix + k + ".")
+        else:
+            yield prefix + k, v
+
+
+def _origins(base, bprefix, over, oprefix):
+    o = {k: bprefix + k for k, _ in _leaves(base)}
+    for k, _ in _leaves(over):
+        o[k] = oprefix + k
+        # a replaced whole table (sections) hides the base's sub-keys
+    return o
+
+
+# ------------------------------------------------------------------------------------------ checks
+class _Validator:
+    def __init__(self, path):
+        self.path = str(path)
+
+    def fail(self, key, value, reason, kind="value"):
+        raise ScenarioError(self.path, key, value, reason, kind)
+
+    def table(self, tab, schema, prefix):
+        if not isinstance(tab, dict):
+            self.fail(prefix or "<top level>", tab, "must be a table", "type")
+        for k, val in tab.items():
+            kp = f"{prefix}.{k}" if prefix else k
+            if k not in schema:
+                close = difflib.get_close_matches(k, list(schema), n=1)
+                hint = f"; did you mean '{close[0]}'?" if close else f"; known keys: {', '.join(sorted(schema))}"
+                if k in ("sweep", "case", "scenario") and prefix:
+                    hint = f"; [{k}] is a top-level table"
+                elif prefix == "scenario" and k in CASE_SCHEMA:
+                    hint = (f"; '{k}' is a case key: write it above the first [table] header (TOML puts a key "
+                            f"in the table whose header precedes it)")
+                self.fail(kp, val, "unknown key" + hint, "unknown_key")
+            spec = schema[k]
+            if isinstance(spec, dict):
+                if not isinstance(val, dict):
+                    self.fail(kp, val, "must be a table", "type")
+                self.table(val, spec, kp)
+            else:
+                self.value(kp, val, spec)
+
+    def value(self, kp, val, spec: Key):
+        t = spec.type
+        if t == "float":
+            if isinstance(val, bool) or not isinstance(val, (int, float)):
+                self.fail(kp, val, "must be a number", "type")
+            if not math.isfinite(val):
+                self.fail(kp, val, "must be finite")
+        elif t == "int":
+            if isinstance(val, bool) or not isinstance(val, int):
+                self.fail(kp, val, "must be a whole number", "type")
+        elif t == "str":
+            if not isinstance(val, str):
+                self.fail(kp, val, "must be a string", "type")
+            if spec.choices and val not in spec.choices:
+                self.fail(kp, val, f"must be one of {spec.choices}")
+        elif t == "bool":
+            if not isinstance(val, bool):
+                self.fail(kp, val, "must be true or false", "type")
+        elif t in ("floats", "pair"):
+            if not isinstance(val, list) or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                    for x in val):
+                self.fail(kp, val, "must be a list of numbers", "type")
+            if not all(math.isfinite(x) for x in val):
+                self.fail(kp, val, "must be finite")
+            if t == "pair" and len(val) != 2:
+                self.fail(kp, val, "must be [start, end]", "type")
+            if t == "floats" and not val:
+                self.fail(kp, val, "must not be empty")
+        elif t == "sections":
+            if not isinstance(val, list) or not all(isinstance(s, dict) for s in val):
+                self.fail(kp, val, "must be an array of tables ([[geometry.sections]])", "type")
+            if not val:
+                self.fail(kp, val, "at least one section is needed")
+            for i, s in enumerate(val):
+                self.table(s, SECTION_KEYS, f"{kp}[{i}]")
+                for req in ("length", "outer_diameter", "inner_diameter"):
+                    if req not in s:
+                        self.fail(f"{kp}[{i}].{req}", _NOVALUE, "required key missing", "missing")
+
+    def sweep(self, sweep):
+        flat = {}
+        for key, vals in _leaves(sweep):
+            kp = f"sweep.{key}"
+            spec = _lookup(CASE_SCHEMA, key)
+            if spec is None:
+                close = difflib.get_close_matches(key, schema_keys(), n=1)
+                hint = f"; did you mean '{close[0]}'?" if close else ""
+                self.fail(kp, vals, "unknown key" + hint, "unknown_key")
+            if spec.type == "sections":
+                self.fail(kp, vals, "geometry.sections cannot be swept; use [[case]] tables", "conflict")
+            if not isinstance(vals, list) or not vals:
+                self.fail(kp, vals, "a swept key takes a non-empty list of values", "type")
+            for i, x in enumerate(vals):
+                self.value(f"{kp}[{i}]", x, spec)
+                if key == "friction.friction_speed" and x == "both":
+                    self.fail(f"{kp}[{i}]", x, "list the readings ('angular', 'slip_rate') instead of 'both'")
+            if len(set(map(repr, vals))) != len(vals):
+                self.fail(kp, vals, "values repeat", "value")
+            flat[key] = vals
+        return flat
+
+
+def _lookup(schema, key):
+    cur = schema
+    for part in key.split("."):
+        if not isinstance(cur, dict) or part not in cur:
+            return None
+        cur = cur[part]
+    return cur if isinstance(cur, Key) else None
+
+
+class _Resolver:
+    """Turns one merged case table into a Case, checking values; errors name the key where the
+    value was written (top level, [[case]] or [sweep])."""
+
+    def __init__(self, v: _Validator, origins: dict, name: str, index: int, engine: str, raw: dict, sweep: dict):
+        self.v, self.o, self.name, self.index, self.engine, self.raw, self.sw = v, origins, name, index, engine, raw, sweep
+
+    def where(self, key):
+        return self.o.get(key, key)
+
+    def fail(self, key, value, reason, kind="value"):
+        src = self.where(key)
+        suffix = f" (case '{self.name}')" if not src.startswith("case[") else ""
+        self.v.fail(src, value, reason + suffix, kind)
+
+    def get(self, key, default=None):
+        return _get(self.raw, key, default)
+
+    def pos(self, key, default, allow_zero=False):
+        x = float(self.get(key, default))
+        if x < 0 or (x == 0 and not allow_zero):
+            self.fail(key, self.get(key, default), "must be >= 0" if allow_zero else "must be > 0")
+        return x
+
+    def core(self, key, fn, *a, **kw):
+        """Call a core constructor; its ParameterError is re-raised naming the scenario key."""
+        try:
+            return fn(*a, **kw)
+        except ParameterError as e:
+            field_ = e.field.split(".")[-1].split(" ")[0]
+            k = f"{key}.{field_}" if key else field_
+            self.fail(k, e.value, e.reason)
+
+    def case(self) -> Case:
+        g = self.get
+        model = g("model", "fe")
+        drive = g("drive", "direct")
+        mass = g("mass", "consistent")
+        geometry = self.geometry()
+        if self.engine == "fmu" and len(geometry.sections) != 2 and model != "reference":
+            self.fail("geometry.sections", len(geometry.sections),
+                      "the fmu engine models two sections (pipe, collars); use engine = 'core' for more", "conflict")
+        if model in ("lumped", "reference"):
+            if len(geometry.sections) != 2:
+                self.fail("geometry.sections", len(geometry.sections),
+                          f"the {model} model needs exactly two sections (pipe, collars)", "conflict")
+            if geometry.sections[0].density != geometry.sections[1].density:
+                self.fail("geometry.sections", [s.density for s in geometry.sections],
+                          "the lumped model assumes one density for pipe and collars", "conflict")
+        damping, c_hat, xi = self.damping(model)
+        friction = self.friction()
+        rot = self.profile("rotary_speed", "rad/s")
+        wob = self.profile("wob", "N")
+        td = self.topdrive(geometry) if drive == "topdrive" else None
+        if model == "reference":
+            if drive != "direct":
+                self.fail("drive", drive, "the reference model has no top drive (drive = 'direct')", "conflict")
+            if not isinstance(rot, Ramp):
+                self.fail("rotary_speed.times", g("rotary_speed.times"), "the reference model takes a ramp, not a table",
+                          "conflict")
+        h = self.pos("internal_step", 5e-4)
+        sr = self.pos("sample_rate", 80.0)
+        t_end = self.pos("t_end", 110.0)
+        H = self.pos("communication_step", 0.0125)
+        dt = 1.0 / sr
+        if not _multiple(dt, h):
+            self.fail("sample_rate", g("sample_rate", 80.0),
+                      f"the sample interval 1/sample_rate = {dt!r} s must be a whole multiple of internal_step = {h!r} s")
+        if not _multiple(t_end, dt):
+            self.fail("t_end", g("t_end", 110.0), f"must be a whole multiple of the sample interval {dt!r} s")
+        if self.engine == "fmu" and model != "reference":
+            if not _multiple(H, h):
+                self.fail("communication_step", g("communication_step", 0.0125),
+                          f"must be a whole multiple of internal_step = {h!r} s")
+            if not _multiple(dt, H):
+                self.fail("communication_step", g("communication_step", 0.0125),
+                          f"must divide the sample interval 1/sample_rate = {dt!r} s")
+        if model == "fe" and mass not in MASSES:
+            self.fail("mass", mass, f"must be one of {MASSES}")
+        L = geometry.length
+        if model == "fe":
+            default_pts = [p for p in OBSERVATION_POINTS if p <= L + 1e-9]
+            if default_pts and default_pts[0] < L - 1e-9:
+                default_pts = [L] + default_pts
+        else:
+            lp = LumpedParameters.from_geometry(geometry)
+            default_pts = [lp.pipe_length + lp.collar_length, lp.collar_length + 0.75 * lp.pipe_length,
+                           lp.collar_length + 0.5 * lp.pipe_length, lp.collar_length + 0.25 * lp.pipe_length, 0.0]
+        pts = [float(x) for x in g("observation_points", default_pts)]
+        for i, x in enumerate(pts):
+            if x < -1e-9 or x > L + 1e-9:
+                self.fail("observation_points", pts, f"point {x!r} m is outside the string [0, {L!r}] m")
+        if len(set(pts)) != len(pts):
+            self.fail("observation_points", pts, "points repeat")
+        if 0.0 not in pts:
+            self.fail("observation_points", pts, "must include the bit (0.0)")
+        protocol, pipe_point = self.analysis(t_end, sr, pts)
+        case = Case(name=self.name, index=self.index, model=model, drive=drive, engine=self.engine, mass=mass,
+                    geometry=geometry, damping=damping, c_hat=c_hat, xi=xi, friction=friction, rotary_speed=rot,
+                    wob=wob, topdrive=td, t_end=t_end, communication_step=H, internal_step=h, sample_rate=sr,
+                    observation_points=tuple(pts), protocol=protocol, pipe_point=pipe_point,
+                    coupling_scheme=g("coupling_scheme", "gauss-seidel"),
+                    extrapolate_inputs=bool(g("extrapolate_inputs", False)), sweep=self.sw, raw=self.raw)
+        if model == "reference":
+            if case.wob_constant is None:
+                self.fail("wob", g("wob"), "the reference model takes a constant weight on bit", "conflict")
+        else:
+            self.step_condition(case)
+        return case
+
+    def step_condition(self, case: Case):
+        from .stepper import Stepper
+
+        wmax = float(max(case.wob.values)) if isinstance(case.wob, Table) else max(case.wob.value, case.wob.initial)
+        try:
+            st = Stepper(case.system(), case.friction, h=case.internal_step, topdrive=case.topdrive)
+            st.check_step_condition(wmax)
+        except ParameterError as e:
+            key = "internal_step" if e.field == "h" else e.field
+            self.fail(key, e.value, e.reason)
+
+    def geometry(self) -> StringGeometry:
+        secs = self.get("geometry.sections")
+        if secs is None:
+            npipe = self.get("geometry.pipe_elements", 64)
+            ncol = self.get("geometry.collar_elements", 32)
+            for k, n in (("geometry.pipe_elements", npipe), ("geometry.collar_elements", ncol)):
+                if n < 1:
+                    self.fail(k, n, "must be >= 1")
+            return paper_string(npipe, ncol)
+        for k in ("geometry.pipe_elements", "geometry.collar_elements"):
+            if self.get(k) is not None:
+                self.fail(k, self.get(k), "give the element counts in geometry.sections when sections are given",
+                          "conflict")
+        out = []
+        base = self.where("geometry.sections")
+        for i, s in enumerate(secs):
+            for k in ("length", "outer_diameter", "density", "shear_modulus"):
+                if k in s and s[k] <= 0:
+                    self.v.fail(f"{base}[{i}].{k}", s[k], "must be > 0")
+            if s["inner_diameter"] < 0:
+                self.v.fail(f"{base}[{i}].inner_diameter", s["inner_diameter"], "must be >= 0")
+            if s["inner_diameter"] >= s["outer_diameter"]:
+                self.v.fail(f"{base}[{i}].inner_diameter", s["inner_diameter"],
+                            f"must be smaller than outer_diameter = {s['outer_diameter']!r}")
+            if s.get("elements", 1) < 1:
+                self.v.fail(f"{base}[{i}].elements", s["elements"], "must be >= 1")
+            out.append(Section(s.get("name", f"section{i}"), float(s["length"]), float(s["outer_diameter"]),
+                               float(s["inner_diameter"]), float(s.get("density", 7850.0)),
+                               float(s.get("shear_modulus", 7.96e10)), int(s.get("elements", 1))))
+        try:
+            return StringGeometry(tuple(out))
+        except ParameterError as e:  # pragma: no cover - the checks above come first
+            self.v.fail(base, secs, str(e))
+
+    def damping(self, model):
+        g = self.get
+        xi = g("damping.xi")
+        a, b = g("damping.alpha"), g("damping.beta")
+        wi = g("damping.omega_i", PAPER_OMEGA_I)
+        wj = g("damping.omega_j", PAPER_OMEGA_J)
+        c_hat = float(g("damping.c_hat", C_HAT_PAPER))
+        if c_hat < 0:
+            self.fail("damping.c_hat", c_hat, "must be >= 0")
+        if xi is not None and not 0.0 < xi < 1.0:
+            self.fail("damping.xi", xi, "damping ratio must satisfy 0 < xi < 1")
+        for k in ("damping.omega_i", "damping.omega_j"):
+            if g(k) is not None and g(k) <= 0:
+                self.fail(k, g(k), "must be > 0")
+        if wi == wj:
+            self.fail("damping.omega_j", wj, f"must differ from omega_i = {wi!r}")
+        if (a is None) != (b is None):
+            k = "damping.beta" if b is None else "damping.alpha"
+            self.fail(k, _NOVALUE, "alpha and beta go together", "missing")
+        if a is not None:
+            for k, x in (("damping.alpha", a), ("damping.beta", b)):
+                if x < 0:
+                    self.fail(k, x, "must be >= 0")
+            if xi is not None:
+                ea, eb = rayleigh_coefficients(xi, wi, wj)
+                for k, x, e in (("damping.alpha", a, ea), ("damping.beta", b, eb)):
+                    if abs(x - e) > 5e-3 * e:
+                        self.fail(k, x, f"disagrees with xi = {xi!r} (Eq. 6 gives {e:.6g} with omega_i = {wi:.6g}, "
+                                        f"omega_j = {wj:.6g}); fix one of them or drop xi")
+            damping = Rayleigh(float(a), float(b))
+        else:
+            xi = 0.03 if xi is None else xi
+            damping = Rayleigh.from_ratio(xi, wi, wj)
+        if model != "fe":
+            damping = None
+        return damping, c_hat, (None if xi is None else float(xi))
+
+    def friction(self) -> BitRockFriction:
+        g = self.get
+        mus, muc = g("friction.mu_static", 0.8), g("friction.mu_kinetic", 0.5)
+        for k, x in (("friction.mu_static", mus), ("friction.mu_kinetic", muc), ("friction.bit_radius",
+                                                                                  g("friction.bit_radius", 0.1555)),
+                     ("friction.stick_velocity", g("friction.stick_velocity", 1e-6))):
+            if x <= 0:
+                self.fail(k, x, "must be > 0")
+        if muc > mus:
+            self.fail("friction.mu_kinetic", muc, f"must not exceed mu_static = {mus!r}")
+        if g("friction.gamma", 0.9) < 0:
+            self.fail("friction.gamma", g("friction.gamma"), "must be >= 0")
+        return self.core("friction", BitRockFriction, mu_static=float(mus), mu_kinetic=float(muc),
+                         decay=float(g("friction.gamma", 0.9)), bit_radius=float(g("friction.bit_radius", 0.1555)),
+                         friction_speed=g("friction.friction_speed", "angular"),
+                         stick_velocity=float(g("friction.stick_velocity", 1e-6)))
+
+    def profile(self, key, unit):
+        p = self.get(key)
+        if p is None:
+            self.fail(key, _NOVALUE, f"required: a ramp (value [{unit}], ramp_time [s]) or a table (times, values)",
+                      "missing")
+        ramp = [k for k in ("value", "ramp_time", "start", "initial") if k in p]
+        table = [k for k in ("times", "values") if k in p]
+        if ramp and table:
+            self.fail(f"{key}.{table[0]}", p[table[0]], f"a profile is a ramp or a table, not both "
+                      f"(also given: {key}.{ramp[0]})", "conflict")
+        if table:
+            if len(table) != 2:
+                miss = "values" if "times" in p else "times"
+                self.fail(f"{key}.{miss}", _NOVALUE, "times and values go together", "missing")
+            t, y = p["times"], p["values"]
+            if len(t) != len(y):
+                self.fail(f"{key}.values", y, f"needs as many entries as times ({len(t)})")
+            if any(x < 0 for x in t):
+                self.fail(f"{key}.times", t, "must be >= 0")
+            if any(b <= a for a, b in zip(t, t[1:])):
+                self.fail(f"{key}.times", t, "must be strictly increasing")
+            if any(x < 0 for x in y):
+                self.fail(f"{key}.values", y, "must be >= 0")
+            return Table(tuple(float(x) for x in t), tuple(float(x) for x in y))
+        if "value" not in p:
+            self.fail(f"{key}.value", _NOVALUE, "required (or give times and values)", "missing")
+        for k in ("value", "ramp_time", "start", "initial"):
+            if k in p and p[k] < 0:
+                self.fail(f"{key}.{k}", p[k], "must be >= 0")
+        return Ramp(float(p["value"]), float(p.get("ramp_time", 0.0)), float(p.get("start", 0.0)),
+                    float(p.get("initial", 0.0)))
+
+    def topdrive(self, geometry) -> TopDriveParams:
+        t = dict(self.get("topdrive", {}) or {})
+        for k in ("inertia", "gear_ratio", "torque_limit", "stick_slip_frequency", "stiff_bandwidth"):
+            if k in t and t[k] <= 0:
+                self.fail(f"topdrive.{k}", t[k], "must be > 0")
+        for k in ("motor_inertia", "kp", "ki", "lag", "bearing_damping"):
+            if k in t and t[k] < 0:
+                self.fail(f"topdrive.{k}", t[k], "must be >= 0")
+        kw = {k: (float(x) if not isinstance(x, str) else x) for k, x in t.items()}
+        return self.core("topdrive", TopDriveParams.for_string, geometry, **kw)
+
+    def analysis(self, t_end, sr, pts):
+        g = self.get
+        out = {}
+        defaults = {"statistics_window": (10.0, 110.0), "p2p_window": (70.0, 90.0), "steady_window": (70.0, 110.0)}
+        for k, d in defaults.items():
+            w = g(f"analysis.{k}")
+            w = tuple(float(x) for x in (w if w is not None else d))
+            if not 0 <= w[0] < w[1]:
+                self.fail(f"analysis.{k}", list(w), "must be [start, end] with 0 <= start < end")
+            if k != "steady_window" and w[1] > t_end + 1e-9:
+                self.fail(f"analysis.{k}", list(w), f"ends after t_end = {t_end!r} s (set the window or t_end)")
+            if k == "steady_window" and w[0] >= t_end:
+                self.fail(f"analysis.{k}", list(w), f"starts at or after t_end = {t_end!r} s")
+            out[k] = w
+        pp = g("analysis.pipe_point")
+        if pp is None:
+            pp = pts[1] if len(pts) > 1 else pts[0]
+        elif float(pp) not in pts:
+            self.fail("analysis.pipe_point", pp, f"must be one of the observation points {pts}")
+        return Protocol(out["statistics_window"], out["p2p_window"], out["steady_window"], sr), float(pp)
+
+
+def _multiple(a, b) -> bool:
+    n = a / b
+    return round(n) >= 1 and abs(n - round(n)) < 1e-6

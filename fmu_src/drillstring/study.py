@@ -1,0 +1,346 @@
+"""Run every case of a scenario and write the results.
+
+``run_study(scenario, out_dir)`` runs the cases one after the other through the scenario's engine
+(``fmu``: the FMUs under the fmpy master of ``drillstring.cosim``; ``core``: the same physics in
+process; the ``reference`` model is always the in-process RK45 reference), with a progress bar over
+the cases and over the simulated time of the running case.  A case that fails is recorded with its
+error and the others go on.  Written to ``out_dir`` (default ``results/<scenario name>/``):
+
+    <case>.csv      time series in fmpy's cross-check CSV format: a header of quoted names, ``time``
+                    first, then rotary_speed, bit_speed [rad/s], bit_torque, surface_torque [N.m],
+                    twist [rad], bit_mode (-1, 0 stuck, 1), the motor channels in top-drive mode, and
+                    ``speed_<d>m`` [rad/s] at every observation point d [m above bit]
+    summary.csv     one row per case and observation point: the paper's statistics at the point plus
+                    the bit metrics and the case's parameters (a failed case: one row with ``error``)
+    cases.csv       one row per case: parameters, bit metrics, paper verdict, wall time, error
+    *.png           plots (see ``drillstring.plots``)
+    report.md       our figures beside the paper's (see ``drillstring.report``)
+
+No physics here: the runs are the core's or the FMUs', the analysis is ``drillstring.analysis``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import analyse
+from .errors import ParameterError
+from .scenario import Case, Scenario
+from .simulate import Run, run_profile
+
+PROGRESS_CHUNK = 1.0  # [s] of simulated time between progress updates of the core engine
+
+
+@dataclass
+class CaseResult:
+    case: Case
+    run: Run | None = None            # samples at the case's observation points
+    analysis: dict | None = None      # drillstring.analysis.analyse of ``run``
+    error: str | None = None
+    wall: float = 0.0                 # [s]
+    files: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+@dataclass
+class StudyResult:
+    scenario: Scenario
+    out_dir: Path
+    results: list
+    wall: float = 0.0
+    files: list = field(default_factory=list)
+
+    @property
+    def failed(self) -> list:
+        return [r for r in self.results if not r.ok]
+
+
+# ------------------------------------------------------------------------------------------ engines
+def fmu_dir(pipe_elements: int, collar_elements: int, root=None) -> Path:
+    """Where the FMUs of one element count live: build/fmus (64 + 32) or build/fmus/<p>x<c>."""
+    from .cosim import repo_root
+
+    base = Path(root) if root else repo_root() / "build" / "fmus"
+    return base if (pipe_elements, collar_elements) == (64, 32) else base / f"{pipe_elements}x{collar_elements}"
+
+
+def fmu_string_parameters(case: Case) -> dict:
+    """FMU parameter values of DrillString / DrillStringLumped for a case."""
+    p = {}
+    for prefix, s in zip(("pipe", "collar"), case.geometry.sections):
+        p.update({f"{prefix}_length": s.length, f"{prefix}_outer_diameter": s.outer_diameter,
+                  f"{prefix}_inner_diameter": s.inner_diameter, f"{prefix}_density": s.density,
+                  f"{prefix}_shear_modulus": s.shear_modulus})
+    f = case.friction
+    p.update({"mu_static": f.mu_static, "mu_kinetic": f.mu_kinetic, "gamma": f.decay, "bit_radius": f.bit_radius,
+              "friction_speed": 0 if f.friction_speed == "angular" else 1, "h": case.internal_step})
+    if case.model == "fe":
+        p.update({"damping_from_ratio": False, "rayleigh_alpha": case.damping.alpha,
+                  "rayleigh_beta": case.damping.beta, "lumped_mass": case.mass == "lumped"})
+    else:
+        p["c_hat"] = case.c_hat
+    return p
+
+
+def fmu_topdrive_parameters(case: Case) -> dict:
+    td = case.topdrive
+    own = td.kp is not None or td.ki is not None
+    kp, ki = td.gains()["kp"], td.gains()["ki"]
+    return {"inertia": td.inertia, "motor_inertia": td.motor_inertia, "gear_ratio": td.gear_ratio,
+            "soft_mode": td.mode == "soft", "gains_from_mode": not own, "kp": kp, "ki": ki,
+            "torque_limit": td.torque_limit, "lag": td.lag, "pipe_impedance": td.pipe_impedance,
+            "stick_slip_frequency": td.stick_slip_frequency, "stiff_bandwidth": td.stiff_bandwidth,
+            "bearing_damping": td.bearing_damping, "h": case.internal_step}
+
+
+def _observe(run: Run, case: Case, system) -> Run:
+    """The run's speeds at the case's observation points (linear between nodes, by the core's
+    observation weights)."""
+    pos = np.asarray(run.distances, float)
+    if pos.size != system.n_nodes or np.max(np.abs(pos - system.positions)) > 1e-6:
+        raise ParameterError("observation_points", list(case.observation_points),
+                             "the run's nodes do not match the case's model")
+    W = system.observation_weights(case.observation_points)
+    return Run(run.data, np.asarray(case.observation_points, float), run.speeds @ W.T, run.energy, run.meta)
+
+
+def _run_core(case: Case, progress) -> Run:
+    from .stepper import Stepper
+
+    system = case.system()
+    st = Stepper(system, case.friction, h=case.internal_step, topdrive=case.topdrive)
+    dt = 1.0 / case.sample_rate
+    per_chunk = max(1, int(round(PROGRESS_CHUNK / dt)))
+    n_samples = int(round(case.t_end / dt))
+    parts = []
+    done = 0
+    while done < n_samples:
+        nxt = min(n_samples, done + per_chunk)
+        part = run_profile(st, case.rotary_speed, case.wob, nxt * dt, sample_rate=case.sample_rate,
+                           distances=case.observation_points)
+        parts.append(part if not parts else Run(part.data[1:], part.distances, part.speeds[1:], part.energy))
+        done = nxt
+        if progress:
+            progress(nxt * dt)
+    data = np.concatenate([p.data for p in parts])
+    speeds = np.concatenate([p.speeds for p in parts])
+    return Run(data, np.asarray(case.observation_points, float), speeds, parts[-1].energy,
+               {"engine": "core", "h": case.internal_step})
+
+
+def _run_reference(case: Case, progress) -> Run:
+    from .reference import simulate_lumped_reference
+
+    run = simulate_lumped_reference(case.lumped_parameters(), case.friction, case.rotary_speed, case.wob_constant,
+                                    case.t_end, sample_rate=case.sample_rate)
+    if progress:
+        progress(case.t_end)
+    run.meta["engine"] = "reference"
+    return _observe(run, case, case.system())
+
+
+def _run_fmu(case: Case, progress, fmu_root=None) -> Run:
+    from . import cosim
+
+    n = [int(s.elements) for s in case.geometry.sections]
+    if case.model == "fe":
+        fmus = cosim.ensure_fmus(out_dir=fmu_dir(n[0], n[1], fmu_root), pipe_elements=n[0], collar_elements=n[1])
+        string = fmus["DrillString"]
+    else:
+        fmus = cosim.ensure_fmus(out_dir=fmu_dir(64, 32, fmu_root))
+        string = fmus["DrillStringLumped"]
+    sp = fmu_string_parameters(case)
+    if case.drive == "direct":
+        run = cosim.run_direct(string, sp, case.rotary_speed, case.wob, case.t_end, step=case.communication_step,
+                               sample_rate=case.sample_rate, progress=progress)
+    else:
+        run = cosim.run_coupled(string, fmus["TopDrive"], sp, fmu_topdrive_parameters(case), case.rotary_speed,
+                                case.wob, case.t_end, step=case.communication_step, scheme=case.coupling_scheme,
+                                extrapolate=case.extrapolate_inputs, sample_rate=case.sample_rate,
+                                progress=progress)
+    run.meta.pop("log", None)
+    return _observe(run, case, case.system())
+
+
+def simulate_case(case: Case, progress=None, fmu_root=None) -> Run:
+    """One case through its engine; the Run holds the speeds at the observation points.
+    ``progress(t)`` is called as simulated time goes on."""
+    if case.model == "reference":
+        return _run_reference(case, progress)
+    if case.engine == "core":
+        return _run_core(case, progress)
+    return _run_fmu(case, progress, fmu_root)
+
+
+# ------------------------------------------------------------------------------------------ study
+def run_case(case: Case, progress=None, fmu_root=None) -> CaseResult:
+    t0 = time.perf_counter()
+    res = CaseResult(case)
+    try:
+        res.run = simulate_case(case, progress, fmu_root)
+        res.analysis = analyse(res.run, case.protocol, case.observation_points)
+    except Exception as e:  # recorded; the study goes on
+        res.error = f"{type(e).__name__}: {e}"
+        res.traceback = traceback.format_exc()
+        partial = getattr(e, "partial", None)
+        if partial is not None and len(partial):
+            res.partial = partial
+    res.wall = time.perf_counter() - t0
+    return res
+
+
+def run_study(scenario: Scenario, out_dir=None, progress: bool = True, cases=None, plots: bool = True,
+              fmu_root=None) -> StudyResult:
+    """Run the scenario's cases (all, or the names in ``cases``) and write every artifact."""
+    from tqdm import tqdm
+
+    from . import plots as plotting
+    from . import report
+
+    out = Path(out_dir) if out_dir else Path("results") / scenario.name
+    out.mkdir(parents=True, exist_ok=True)
+    todo = scenario.cases if not cases else [scenario.case(n) for n in cases]
+    t_start = time.perf_counter()
+    results = []
+    bar = tqdm(todo, desc=scenario.name, unit="case", disable=not progress, position=0)
+    for case in bar:
+        bar.set_postfix_str(case.name)
+        inner = tqdm(total=case.t_end, desc=f"  {case.name}", unit="s", disable=not progress, position=1,
+                     leave=False, bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed}<{remaining}]")
+        last = [0.0]
+
+        def tick(t, inner=inner, last=last):
+            if t - last[0] >= 0.5 or t >= inner.total - 1e-9:
+                inner.update(t - last[0])
+                last[0] = t
+
+        res = run_case(case, tick, fmu_root)
+        inner.close()
+        if res.ok:
+            res.files.append(write_timeseries(out / f"{case.name}.csv", res.run))
+        else:
+            bar.write(f"case {case.name} failed: {res.error}")
+            if getattr(res, "partial", None) is not None:
+                p = out / f"{case.name}.partial.csv"
+                write_structured_csv(p, res.partial)
+                res.files.append(p)
+        results.append(res)
+    bar.close()
+    study = StudyResult(scenario, out, results)
+    study.files.append(write_summary(out / "summary.csv", study))
+    study.files.append(write_cases(out / "cases.csv", study))
+    if plots:
+        study.files += plotting.study_plots(study, out)
+    study.wall = time.perf_counter() - t_start
+    study.files.append(report.write_report(study, out / "report.md"))
+    return study
+
+
+# ------------------------------------------------------------------------------------------ files
+def speed_column(d: float) -> str:
+    return f"speed_{d:g}m"
+
+
+def write_structured_csv(path, data: np.ndarray) -> Path:
+    """fmpy's cross-check CSV: quoted names in the header, ``time`` first, numbers unquoted."""
+    path = Path(path)
+    names = list(data.dtype.names)
+    if names[0] != "time":
+        raise ParameterError("columns", names[0], "time must come first")
+    arr = np.column_stack([data[n] for n in names]) if len(data) else np.zeros((0, len(names)))
+    with open(path, "w") as f:
+        f.write(",".join(f'"{n}"' for n in names) + "\n")
+        np.savetxt(f, arr, delimiter=",", fmt="%.17g")
+    return path
+
+
+def write_timeseries(path, run: Run) -> Path:
+    names = list(run.data.dtype.names)
+    cols = [speed_column(d) for d in run.distances]
+    out = np.zeros(run.data.size, dtype=[(n, "f8") for n in names + cols])
+    for n in names:
+        out[n] = run.data[n]
+    for j, c in enumerate(cols):
+        out[c] = run.speeds[:, j]
+    return write_structured_csv(path, out)
+
+
+def case_parameters(case: Case) -> dict:
+    return {"model": case.model, "drive": case.drive, "engine": "reference" if case.model == "reference" else case.engine,
+            "rotary_speed": case.rotary_speed_value, "wob": case.wob_value,
+            "xi": "" if case.xi is None else case.xi, "friction_speed": case.friction_speed,
+            "topdrive_mode": case.topdrive.mode if case.topdrive else ""}
+
+
+BIT_KEYS = ("stuck_fraction", "stuck_fraction_steady", "ssi", "stick_slip", "bit_speed_peak", "stick_slip_period",
+            "stick_events", "backward_rotation")
+POINT_KEYS = ("mean", "std", "p2p", "dominant_frequency_hz")
+SUMMARY_COLUMNS = ("case", "distance_above_bit_m", *POINT_KEYS, *BIT_KEYS, "rotary_speed", "wob", "xi",
+                   "friction_speed", "model", "drive", "engine", "topdrive_mode", "paper_mean", "paper_stick_slip",
+                   "error")
+
+
+def _fmt(x):
+    if isinstance(x, bool) or x is None:
+        return "" if x is None else ("true" if x else "false")
+    if isinstance(x, float):
+        return "" if math.isnan(x) else repr(x)
+    return x
+
+
+def write_summary(path, study: StudyResult) -> Path:
+    from .report import paper_reference
+
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, SUMMARY_COLUMNS)
+        w.writeheader()
+        for r in study.results:
+            ref = paper_reference(study.scenario.paper, r.case)
+            base = {"case": r.case.name, **case_parameters(r.case),
+                    "paper_stick_slip": _fmt(ref.get("stick_slip")) if ref else ""}
+            if not r.ok:
+                w.writerow({**base, "error": r.error})
+                continue
+            bit = r.analysis["bit"]
+            for p in r.analysis["points"]:
+                pm = ""
+                if ref and ref.get("means"):
+                    pm = _fmt(ref["means"].get(p["distance_above_bit_m"]))
+                w.writerow({**base, **{k: _fmt(v) for k, v in p.items()}, **{k: _fmt(bit[k]) for k in BIT_KEYS},
+                            "paper_mean": pm, "error": ""})
+    return Path(path)
+
+
+def write_cases(path, study: StudyResult) -> Path:
+    from .report import paper_reference
+
+    cols = ("case", "model", "drive", "engine", "rotary_speed", "wob", "xi", "friction_speed", "topdrive_mode",
+            *BIT_KEYS, "bit_dominant_frequency_hz", "pipe_point_m", "pipe_dominant_frequency_hz",
+            "paper_stick_slip", "verdict_matches_paper", "wall_s", "error")
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, cols)
+        w.writeheader()
+        for r in study.results:
+            ref = paper_reference(study.scenario.paper, r.case) or {}
+            row = {"case": r.case.name, **case_parameters(r.case), "paper_stick_slip": _fmt(ref.get("stick_slip")),
+                   "wall_s": f"{r.wall:.3f}", "error": r.error or "", "pipe_point_m": r.case.pipe_point}
+            if r.ok:
+                bit = r.analysis["bit"]
+                row.update({k: _fmt(bit[k]) for k in BIT_KEYS})
+                pts = {p["distance_above_bit_m"]: p for p in r.analysis["points"]}
+                row["bit_dominant_frequency_hz"] = _fmt(pts[0.0]["dominant_frequency_hz"])
+                row["pipe_dominant_frequency_hz"] = _fmt(pts[r.case.pipe_point]["dominant_frequency_hz"])
+                if ref.get("stick_slip") is not None:
+                    row["verdict_matches_paper"] = _fmt(bool(bit["stick_slip"]) == bool(ref["stick_slip"]))
+            w.writerow(row)
+    return Path(path)
