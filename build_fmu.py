@@ -177,13 +177,13 @@ class _ModulesSwapped:
         return False
 
 
-def write_core_manifest(root: Path, digest: str) -> None:
+def write_core_manifest(root: Path, digest: str, files: dict) -> None:
     version = "unknown"
     for line in (root / "drillstring" / "__init__.py").read_text().splitlines():
         if line.startswith("__version__"):
             version = line.split("=", 1)[1].strip().strip("\"'")
     mtimes = {p.relative_to(root).as_posix(): p.stat().st_mtime_ns for p in (root / "drillstring").rglob("*.py")}
-    (root / "core_manifest.json").write_text(json.dumps({"digest": digest, "version": version,
+    (root / "core_manifest.json").write_text(json.dumps({"digest": digest, "version": version, "files": files,
                                                          "mtimes_ns": mtimes}, indent=1))
 
 
@@ -302,6 +302,13 @@ See fmu.md.</p>
 
 # --------------------------------------------------------------------------------------------------
 
+def core_files(package_dir):
+    sys.path.insert(0, str(FMU_SRC))
+    from fmi_plumbing import core_files as files
+
+    return files(package_dir)
+
+
 def build_one(model: str, out: Path, options: dict, loader: Path | None, env: dict, core_hash: str,
               work: Path, snapshot: Path) -> Path:
     from pythonfmu import FmuBuilder
@@ -321,7 +328,7 @@ def build_one(model: str, out: Path, options: dict, loader: Path | None, env: di
     (stage / "build_options.json").write_text(json.dumps(options, indent=1))
     (stage / "python_env.txt").write_text("".join(f"{k}={v}\n" for k, v in env.items()))
     core_root = stage_core(stage, tag, snapshot)
-    write_core_manifest(core_root, core_hash)
+    write_core_manifest(core_root, core_hash, core_files(core_root / "drillstring"))
     seconds = warm_up(stage, module, model)
 
     with _ModulesSwapped():

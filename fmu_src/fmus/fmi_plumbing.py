@@ -38,18 +38,31 @@ STATE_MAGIC = b"DSFMUST1"
 # the embedded physics core
 # --------------------------------------------------------------------------------------------------
 
-def core_digest(package_dir: Path) -> str:
-    """sha256 over the core's sources and data files (relative path + bytes), in a fixed order."""
+def core_files(package_dir: Path) -> dict:
+    """{relative path: sha256} of the core's sources and data files."""
     package_dir = Path(package_dir)
-    h = hashlib.sha256()
-    files = sorted(p for p in package_dir.rglob("*")
-                   if p.is_file() and "__pycache__" not in p.parts and p.suffix in (".py", ".json"))
-    for p in files:
-        h.update(p.relative_to(package_dir).as_posix().encode())
-        h.update(b"\0")
-        h.update(p.read_bytes())
-        h.update(b"\0")
-    return h.hexdigest()
+    return {p.relative_to(package_dir).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(package_dir.rglob("*"))
+            if p.is_file() and "__pycache__" not in p.parts and p.suffix in (".py", ".json")}
+
+
+def core_digest(package_dir: Path, files: dict | None = None) -> str:
+    """One digest over the core's files (of ``package_dir``, or the given {path: sha256})."""
+    files = core_files(package_dir) if files is None else files
+    return hashlib.sha256(json.dumps(files, sort_keys=True).encode()).hexdigest()
+
+
+def _same_core(existing_dir: Path, files: dict) -> bool:
+    """Does the already imported package have the same files as the embedded one (extra files in it,
+    which the FMU never imports, do not matter)?"""
+    for rel, digest in files.items():
+        p = existing_dir / rel
+        try:
+            if hashlib.sha256(p.read_bytes()).hexdigest() != digest:
+                return False
+        except OSError:
+            return False
+    return True
 
 
 def _load_core() -> None:
@@ -71,7 +84,7 @@ def _load_core() -> None:
     existing = sys.modules.get("drillstring")
     if existing is not None:
         existing_dir = Path(existing.__file__).resolve().parent
-        if existing_dir == (root / "drillstring").resolve() or core_digest(existing_dir) == manifest["digest"]:
+        if existing_dir == (root / "drillstring").resolve() or _same_core(existing_dir, manifest["files"]):
             return
         raise ImportError(
             f"this process already imported a different drillstring package ({existing_dir}); the FMU "
