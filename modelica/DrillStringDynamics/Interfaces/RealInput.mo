@@ -1,0 +1,4 @@
+within DrillStringDynamics.Interfaces;
+connector RealInput = input Real "'input Real' as connector (as Modelica.Blocks.Interfaces.RealInput)"
+  annotation (Icon(graphics={Polygon(points={{-100,100},{100,0},{-100,-100},{-100,100}},
+        lineColor={0,0,127}, fillColor={0,0,127}, fillPattern=FillPattern.Solid)}));

@@ -1,0 +1,2 @@
+within DrillStringDynamics.Units;
+type AngularVelocity = Real(final quantity="AngularVelocity", final unit="rad/s") "Angular velocity [rad/s]";

@@ -1,0 +1,2 @@
+within DrillStringDynamics.Units;
+type Diameter = Real(final quantity="Length", final unit="m") "Diameter [m]";

@@ -1,0 +1,2 @@
+within DrillStringDynamics.Units;
+type Force = Real(final quantity="Force", final unit="N") "Force [N]";

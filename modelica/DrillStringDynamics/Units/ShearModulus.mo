@@ -1,0 +1,2 @@
+within DrillStringDynamics.Units;
+type ShearModulus = Real(final quantity="ShearModulus", final unit="Pa") "Shear modulus [Pa]";
