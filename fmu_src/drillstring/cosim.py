@@ -86,14 +86,44 @@ def repo_root() -> Path:
     return Path(__file__).resolve().parents[2]
 
 
+def _embedded_digest(fmu: Path) -> str | None:
+    import json
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as z:
+        for name in z.namelist():
+            if name.startswith("resources/dscore_") and name.endswith("/core_manifest.json"):
+                return json.loads(z.read(name)).get("digest")
+    return None
+
+
+def _fmu_tools():
+    """build_fmu.py's module and the FMU plumbing's source digest (source checkout only)."""
+    import importlib.util
+    import sys
+
+    script = repo_root() / "build_fmu.py"
+    if not script.exists():
+        raise ParameterError("build_fmu.py", str(script), "not found: FMUs can only be built from a source checkout")
+    spec = importlib.util.spec_from_file_location("build_fmu", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    if str(mod.FMU_SRC) not in sys.path:
+        sys.path.insert(0, str(mod.FMU_SRC))
+    from fmi_plumbing import core_digest
+
+    return mod, core_digest
+
+
 def ensure_fmus(out_dir=None, pipe_elements: int = 64, collar_elements: int = 32, rebuild: bool = False) -> dict:
     """Paths of DrillString.fmu, DrillStringLumped.fmu and TopDrive.fmu in ``out_dir`` (default
-    build/fmus), built with build_fmu.py when missing or when their element counts differ."""
-    import importlib.util
-
+    build/fmus), (re)built with build_fmu.py when missing, when their element counts differ, or when
+    the core they embed is not the core of this checkout (an FMU refuses to share a process with a
+    different core)."""
     out = Path(out_dir) if out_dir else repo_root() / "build" / "fmus"
     paths = {m: out / f"{m}.fmu" for m in MODELS}
     need = rebuild or any(not p.exists() for p in paths.values())
+    tools = None
     if not need:
         from fmpy import read_model_description
 
@@ -102,13 +132,12 @@ def ensure_fmus(out_dir=None, pipe_elements: int = 64, collar_elements: int = 32
         if counts and (int(counts.get("pipe_elements", pipe_elements)) != pipe_elements
                        or int(counts.get("collar_elements", collar_elements)) != collar_elements):
             need = True
+    if not need and (repo_root() / "build_fmu.py").exists():
+        tools = _fmu_tools()
+        here = tools[1](Path(__file__).resolve().parent)
+        need = any(_embedded_digest(p) != here for p in paths.values())
     if need:
-        script = repo_root() / "build_fmu.py"
-        if not script.exists():
-            raise ParameterError("build_fmu.py", str(script), "not found: FMUs can only be built from a source checkout")
-        spec = importlib.util.spec_from_file_location("build_fmu", script)
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
+        mod = (tools or _fmu_tools())[0]
         mod.build(out, pipe_elements=pipe_elements, collar_elements=collar_elements)
     return {m: str(p) for m, p in paths.items()}
 
