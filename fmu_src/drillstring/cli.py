@@ -1,14 +1,30 @@
-"""Command-line interface: ``drillstring COMMAND``.  User mistakes give one line and exit code 2."""
+"""Command-line interface: ``drillstring COMMAND``.  User mistakes give one line and exit code 2.
+
+    drillstring modes      natural frequencies: FE vs exact vs the paper's Table 2
+    drillstring run        run a scenario file: time series, summary.csv, plots, report.md
+    drillstring validate   the validation set, one report with pass/fail per criterion
+    drillstring build      build the FMUs (build_fmu.py)
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from .errors import ParameterError
+
+
+class UserError(Exception):
+    """A mistake of the user: printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def _modes(args) -> int:
@@ -42,9 +58,74 @@ def _modes(args) -> int:
     return 0
 
 
+def _run(args) -> int:
+    from .scenario import load_scenario
+    from .study import run_study
+
+    sc = load_scenario(args.scenario, engine=args.engine)
+    if args.case:
+        for name in args.case:
+            sc.case(name)
+    if args.check:
+        print(f"{sc.path}: valid; study '{sc.name}', engine {sc.engine}, {len(sc.cases)} cases:")
+        for c in sc.cases:
+            print(f"  {c.name}: model {c.model}, drive {c.drive}, rotary speed {c.rotary_speed_value:g} rad/s, "
+                  f"wob {c.wob_value:g} N, xi {'-' if c.xi is None else c.xi}, friction {c.friction_speed}, "
+                  f"t_end {c.t_end:g} s")
+        return 0
+    out = Path(args.out) if args.out else Path("results") / sc.name
+    study = run_study(sc, out, progress=not args.quiet, cases=args.case, plots=not args.no_plots)
+    n_bad = len(study.failed)
+    print(f"{sc.name}: {len(study.results) - n_bad} of {len(study.results)} cases done in {study.wall:.1f} s; "
+          f"report: {out / 'report.md'}")
+    for r in study.failed:
+        print(f"  failed: {r.case.name}: {r.error}", file=sys.stderr)
+    return 1 if n_bad else 0
+
+
+def _validate(args) -> int:
+    from .study import run_validation
+
+    out = Path(args.out) if args.out else Path("results") / "validation"
+    res = run_validation(out, engine=args.engine, progress=not args.quiet, cosim=not args.no_cosim)
+    n_fail = sum(1 for c in res["criteria"] if c["status"] == "fail")
+    n_pass = sum(1 for c in res["criteria"] if c["status"] == "pass")
+    print(f"validation: {n_pass} passed, {n_fail} failed, {len(res['criteria']) - n_pass - n_fail} not run; "
+          f"report: {res['report']}")
+    return 1 if n_fail else 0
+
+
+def _load_build_fmu():
+    import importlib.util
+
+    from .cosim import repo_root
+
+    script = repo_root() / "build_fmu.py"
+    if not script.exists():
+        raise UserError(f"build_fmu.py not found at {script}: the FMUs are built from a source checkout")
+    spec = importlib.util.spec_from_file_location("build_fmu", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _build(args) -> int:
+    mod = _load_build_fmu()
+    for k in ("pipe_elements", "collar_elements"):
+        if getattr(args, k) < 1:
+            raise ParameterError(f"--{k.replace('_', '-')}", getattr(args, k), "must be >= 1")
+    out = Path(args.out) if args.out else Path(mod.ROOT) / "build" / "fmus"
+    paths = mod.build(out, args.pipe_elements, args.collar_elements, args.only)
+    for p in paths:
+        print(p)
+    if args.check and mod.check(paths):
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="drillstring", description="Torsional stick-slip of drill strings: models, FMUs, studies.")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    p = _Parser(prog="drillstring", description="Torsional stick-slip of drill strings: models, FMUs, studies.")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     m = sub.add_parser("modes", help="natural frequencies: FE vs exact vs the paper's Table 2")
     m.add_argument("--pipe-elements", type=int, default=64, help="elements in the drill pipe (default 64)")
     m.add_argument("--collar-elements", type=int, default=32, help="elements in the collars (default 32)")
@@ -52,6 +133,42 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--n-modes", type=int, default=10, help="number of modes (default 10)")
     m.add_argument("--json", action="store_true", help="print JSON")
     m.set_defaults(func=_modes)
+
+    r = sub.add_parser("run", help="run a scenario file (time series, summary.csv, plots, report.md)",
+                       description="Run every case of a scenario file and write results/<scenario>/: per-case "
+                                   "time series (fmpy cross-check CSV), summary.csv, cases.csv, PNG plots and "
+                                   "report.md beside the paper's tables. The file is validated before any run.")
+    r.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML), e.g. scenarios/paper_rotary_speed.toml")
+    r.add_argument("--out", metavar="DIR", help="output folder (default results/<scenario name>)")
+    r.add_argument("--engine", choices=("fmu", "core"), help="fmu: the FMUs under the fmpy master; core: the same "
+                   "physics in-process (default: the file's [scenario].engine, else fmu)")
+    r.add_argument("--case", nargs="+", metavar="NAME", help="run only these cases")
+    r.add_argument("--check", action="store_true", help="validate the file and list its cases, run nothing")
+    r.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.set_defaults(func=_run)
+
+    v = sub.add_parser("validate", help="run the validation set and write one pass/fail report",
+                       description="Fig. 6 (FE vs lumped vs the RK45 reference), lumped model vs the standalone "
+                                   "reference, co-simulation vs the monolithic truth (communication steps 10, 5, 2, "
+                                   "1 ms, Gauss-Seidel and Jacobi), modal table; writes validation.md and "
+                                   "validation.json with pass/fail per criterion and the measured figures.")
+    v.add_argument("--out", metavar="DIR", help="output folder (default results/validation)")
+    v.add_argument("--engine", choices=("fmu", "core"), default="fmu",
+                   help="engine of the Fig. 6 runs (default fmu; core skips the FMU criteria)")
+    v.add_argument("--no-cosim", action="store_true", help="skip the co-simulation convergence study")
+    v.add_argument("--quiet", action="store_true", help="no progress bars")
+    v.set_defaults(func=_validate)
+
+    b = sub.add_parser("build", help="build the FMUs (DrillString, DrillStringLumped, TopDrive)",
+                       description="Build the FMI 2.0 co-simulation FMUs with build_fmu.py.")
+    b.add_argument("--out", metavar="DIR", help="output folder (default build/fmus)")
+    b.add_argument("--pipe-elements", type=int, default=64, help="FE elements in the drill pipe (default 64)")
+    b.add_argument("--collar-elements", type=int, default=32, help="FE elements in the collars (default 32)")
+    b.add_argument("--only", nargs="+", choices=("DrillString", "DrillStringLumped", "TopDrive"),
+                   help="build only these FMUs")
+    b.add_argument("--check", action="store_true", help="validate the built FMUs with fmpy")
+    b.set_defaults(func=_build)
     return p
 
 
@@ -63,9 +180,12 @@ def main(argv=None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except ParameterError as e:
+    except (ParameterError, UserError) as e:
         print(f"drillstring {args.command}: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"drillstring {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover
