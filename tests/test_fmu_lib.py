@@ -57,7 +57,10 @@ class Fmu:
         self._cb = cb
         self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                                modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self.slave.instantiate(callbacks=cb, loggingOn=False)
+        try:
+            self.slave.instantiate(callbacks=cb, loggingOn=False)
+        except Exception as e:
+            raise RuntimeError(f"cannot instantiate {self.path.name}: {self.logs}") from e
         self.time = 0.0
 
     # values ---------------------------------------------------------------------------------------

@@ -21,7 +21,7 @@
  * assigns nullptr to the already destroyed shared_ptr, which still holds the stale pointer: the
  * control block is released a second time (use after free, double free; valgrind shows it), the
  * heap is corrupted and the next free() of any library aborts.  The loader calls the core's exported
- * finalizePythonInterpreter() right after every successful instantiation instead: the PyState it
+ * finalizePythonInterpreter() right after every instantiation (successful or not) instead: the PyState it
  * drops owns nothing (Python was already running, so pythonfmu never initialised or finalises it),
  * the static shared_ptr is empty from then on, and both exit-time releases are harmless.
  *
@@ -254,7 +254,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     snprintf(uri, sizeof uri, "file://%s", resources);
     pthread_mutex_lock(&lock);
     w->inner = p_fmi2Instantiate(name, type, guid, uri, &w->mine, visible, fmi2True); /* filtered in relay_logger */
-    if (w->inner && p_finalize) p_finalize(); /* see the exit-time abort note at the top */
+    if (p_finalize) p_finalize(); /* see the exit-time abort note at the top (failed or not) */
     pthread_mutex_unlock(&lock);
     if (!w->inner) {
         free(w);

@@ -1,0 +1,159 @@
+"""The FMUs in a plain C host (tests/c_host/fmu_host.c, compiled here with gcc): dlopen, instantiate,
+set inputs, doStep to 10 s, read outputs, terminate, free -- without LD_PRELOAD, PYTHONPATH or a venv
+on PATH, several FMUs of ours in one process, exit status 0."""
+
+import os
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import pytest
+
+import build_fmu
+from test_fmu_lib import OK, Fmu, built_fmus
+
+HOST_SRC = Path(__file__).parent / "c_host" / "fmu_host.c"
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    return built_fmus(tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory):
+    gcc = shutil.which("gcc") or shutil.which("cc")
+    if gcc is None:
+        pytest.skip("no C compiler")
+    import fmpy
+
+    exe = tmp_path_factory.mktemp("c_host") / "fmu_host"
+    subprocess.run([gcc, "-O1", "-Wall", "-Werror", f"-I{Path(fmpy.__file__).parent / 'c-code'}", str(HOST_SRC),
+                    "-o", str(exe), "-ldl"], check=True)
+    return exe
+
+
+@pytest.fixture(scope="module")
+def small_drillstring(tmp_path_factory):
+    """A second DrillString build (8 + 4 elements): same model name, other variables."""
+    return build_fmu.build(tmp_path_factory.mktemp("small"), 8, 4, only=["DrillString"])[0]
+
+
+class Unzipped:
+    def __init__(self, path, where):
+        self.path = Path(path)
+        self.dir = Path(where) / self.path.stem
+        with zipfile.ZipFile(path) as z:
+            z.extractall(self.dir)
+        probe = Fmu(path, "probe", unzipdir=str(self.dir))
+        self.md = probe.md
+        self.vars = probe.vars
+        probe.free()
+
+    def block(self, inputs, outputs):
+        args = ["FMU", str(self.dir), self.md.coSimulation.modelIdentifier, self.md.guid]
+        for name, value in inputs.items():
+            args.append(f"r:{self.vars[name].valueReference}={value!r}")
+        for name in outputs:
+            kind = "i" if self.vars[name].type == "Integer" else "r"
+            args += ["get", f"{kind}:{self.vars[name].valueReference}"]
+        return args
+
+
+def clean_env():
+    """No Python hints at all: the FMU must find its interpreter on its own."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("LD_PRELOAD", "LD_LIBRARY_PATH", "PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV",
+                        "NUMBA_CACHE_DIR", "DRILLSTRING_FMU_PYTHON")}
+    env["PATH"] = "/usr/bin:/bin"
+    return env
+
+
+def run_host(host, blocks, stop=10.0, step=0.01, extra_env=None):
+    env = clean_env()
+    env.update(extra_env or {})
+    args = [str(host), repr(stop), repr(step)] + [a for b in blocks for a in b]
+    return subprocess.run(args, capture_output=True, text=True, env=env, timeout=300)
+
+
+def values(stdout, model):
+    out = {}
+    for line in stdout.splitlines():
+        if line.startswith(model + " "):
+            key, value = line[len(model) + 1:].split(" = ")
+            out[key] = float(value)
+    return out
+
+
+def fmpy_reference(path, inputs, outputs, stop=10.0, step=0.01):
+    f = Fmu(path)
+    assert f.initialize() == OK
+    assert f.set(**inputs) == OK
+    for _ in range(int(round(stop / step))):
+        assert f.step(step) == OK
+    got = [f.get(n) for n in outputs]
+    f.free()
+    return got
+
+
+DS_IN = {"rotary_speed": 5.0, "wob": 40e3}
+DS_OUT = ["bit_speed", "bit_torque", "surface_torque", "twist", "bit_mode", "node_speed[50]"]
+TD_IN = {"speed_setpoint": 5.0, "load_torque": 3000.0}
+TD_OUT = ["rotary_speed", "motor_torque", "setpoint_error"]
+
+
+def test_c_host_runs_all_three_fmus_in_one_process(fmus, host, tmp_path):
+    ds, lumped, td = (Unzipped(fmus[m], tmp_path) for m in ("DrillString", "DrillStringLumped", "TopDrive"))
+    r = run_host(host, [ds.block(DS_IN, DS_OUT), lumped.block(DS_IN, DS_OUT[:5]), td.block(TD_IN, TD_OUT)])
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.rstrip().endswith("done")
+    # the same numbers as the same run under fmpy (same code, same steps)
+    for unz, inputs, outputs in ((ds, DS_IN, DS_OUT), (lumped, DS_IN, DS_OUT[:5]), (td, TD_IN, TD_OUT)):
+        got = values(r.stdout, unz.md.coSimulation.modelIdentifier)
+        want = fmpy_reference(unz.path, inputs, outputs)
+        assert len(got) == len(outputs)
+        for (key, g), w in zip(got.items(), want):
+            assert g == pytest.approx(w, rel=1e-12, abs=1e-12), key
+    assert values(r.stdout, "TopDrive")["r:" + str(td.vars["rotary_speed"].valueReference)] == pytest.approx(5.0, rel=1e-3)
+
+
+def test_c_host_exits_cleanly_when_it_unloads_the_binaries(fmus, host, tmp_path):
+    ds, td = Unzipped(fmus["DrillString"], tmp_path), Unzipped(fmus["TopDrive"], tmp_path)
+    r = run_host(host, [ds.block(DS_IN, DS_OUT[:1]), td.block(TD_IN, TD_OUT[:1])], stop=1.0,
+                 extra_env={"FMU_HOST_DLCLOSE": "1"})
+    assert r.returncode == 0, r.stderr
+
+
+def test_two_builds_of_the_same_model_side_by_side(fmus, host, small_drillstring, tmp_path):
+    big = Unzipped(fmus["DrillString"], tmp_path / "big")
+    small = Unzipped(small_drillstring, tmp_path / "small")
+    assert "node_speed[97]" in big.vars and "node_speed[14]" not in small.vars
+    r = run_host(host, [big.block(DS_IN, ["bit_speed", "node_speed[97]"]),
+                        small.block(DS_IN, ["bit_speed", "node_speed[13]"])], stop=5.0)
+    assert r.returncode == 0, r.stderr
+    lines = [line for line in r.stdout.splitlines() if line.startswith("DrillString ")]
+    b_bit, b_node, s_bit, s_node = (float(line.split(" = ")[1]) for line in lines)
+    assert b_bit == b_node and s_bit == s_node            # node_speed[last] is the bit
+    assert b_bit == pytest.approx(fmpy_reference(big.path, DS_IN, ["bit_speed"], stop=5.0)[0], rel=1e-12)
+    assert s_bit == pytest.approx(fmpy_reference(small.path, DS_IN, ["bit_speed"], stop=5.0)[0], rel=1e-12)
+    assert b_bit != s_bit
+
+
+def test_two_builds_of_the_same_model_side_by_side_in_fmpy(fmus, small_drillstring):
+    big, small = Fmu(fmus["DrillString"], "big"), Fmu(small_drillstring, "small")
+    assert big.initialize() == OK and small.initialize() == OK
+    assert big.get("pipe_elements") == 64 and small.get("pipe_elements") == 8
+    for f in (big, small):
+        assert f.set(**DS_IN) == OK and f.step(1.0) == OK
+    assert len([n for n in small.vars if n.startswith("node_speed[")]) == 13
+    big.free()
+    small.free()
+
+
+def test_bad_input_in_the_c_host_is_fmi2Error_with_a_logged_reason(fmus, host, tmp_path):
+    ds = Unzipped(fmus["DrillString"], tmp_path)
+    r = run_host(host, [ds.block({"rotary_speed": 5.0, "wob": -1.0}, ["bit_speed"])], stop=0.1)
+    assert r.returncode == 5                       # the host's "FMI call failed" exit
+    assert "fmi2DoStep(DrillString) returned status 3" in r.stderr
+    assert "wob = -1.0" in r.stderr and "status=3" in r.stderr
