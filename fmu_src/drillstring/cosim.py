@@ -269,7 +269,7 @@ class Recorder:
             raise ParameterError("csv_path", csv_path, "needed when samples are not kept in memory")
         self.names = ["time", *names]
         self.keep = keep
-        self.buf = np.zeros(n_max if keep else block, dtype=[(n, "f8") for n in self.names])
+        self.buf = np.zeros((n_max if keep else block, len(self.names)))
         self.block = block
         self.n = 0          # samples added
         self.flushed = 0    # samples written to the CSV
@@ -287,8 +287,7 @@ class Recorder:
             self.flush()
         row = self.buf[self._slot(self.n)]
         row[0] = t
-        for k, x in enumerate(values, start=1):
-            row[k] = x
+        row[1:] = values
         self.n += 1
         if self._csv and self.n - self.flushed >= self.block:
             self.flush()
@@ -296,19 +295,23 @@ class Recorder:
     def flush(self) -> None:
         if self._csv is not None and self.n > self.flushed:
             rows = self.buf[self._slot(self.flushed):self._slot(self.n)]
-            w = csv.writer(self._csv)
-            for r in rows:
-                w.writerow([repr(float(x)) for x in r])
+            self._csv.write("".join(",".join(map(repr, r.tolist())) + "\n" for r in rows))
             self._csv.flush()
         self.flushed = self.n
 
+    def _structured(self, a: np.ndarray) -> np.ndarray:
+        out = np.zeros(a.shape[0], dtype=[(n, "f8") for n in self.names])
+        for k, n in enumerate(self.names):
+            out[n] = a[:, k]
+        return out
+
     def close(self) -> np.ndarray:
-        keep_tail = self.buf[self._slot(self.flushed):self._slot(self.n)].copy() if not self.keep else None
+        tail = self.buf[self._slot(self.flushed):self._slot(self.n)].copy() if not self.keep else None
         self.flush()
         if self._csv:
             self._csv.close()
             self._csv = None
-        return self.buf[:self.n].copy() if self.keep else keep_tail
+        return self._structured(self.buf[:self.n] if self.keep else tail)
 
 
 # ---------------------------------------------------------------------------------------- master
