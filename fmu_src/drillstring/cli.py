@@ -90,7 +90,8 @@ def _validate(args) -> int:
     res = run_validation(out, engine=args.engine, progress=not args.quiet, cosim=not args.no_cosim)
     n_fail = sum(1 for c in res["criteria"] if c["status"] == "fail")
     n_pass = sum(1 for c in res["criteria"] if c["status"] == "pass")
-    print(f"validation: {n_pass} passed, {n_fail} failed, {len(res['criteria']) - n_pass - n_fail} not run; "
+    n_skip = sum(1 for c in res["criteria"] if c["status"] == "not run")
+    print(f"validation: {n_pass} passed, {n_fail} failed, {n_skip} not run; "
           f"report: {res['report']}")
     return 1 if n_fail else 0
 

@@ -279,3 +279,50 @@ def write_report(study, path) -> Path:
     add("")
     path.write_text("\n".join(L), encoding="utf-8")
     return path
+
+
+def write_validation_report(res: dict, path) -> Path:
+    """validation.md: pass/fail per criterion with the measured figures."""
+    path = Path(path)
+    L = ["# Validation", ""]
+    crit = res["criteria"]
+    n_pass = sum(c["status"] == "pass" for c in crit)
+    n_fail = sum(c["status"] == "fail" for c in crit)
+    n_skip = sum(c["status"] == "not run" for c in crit)
+    L += [f"Engine of the model runs: {res['engine']}; {n_pass} passed, {n_fail} failed, "
+          f"{n_skip} not run; wall time {res['wall_s']:.1f} s; written "
+          f"{_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}.", ""]
+    L += ["| criterion | measured | limit | result |", "|---|---|---|---|"]
+    for c in crit:
+        st = {"pass": "PASS", "fail": "**FAIL**"}.get(c["status"], c["status"])
+        det = f" ({c['detail']})" if c.get("detail") else ""
+        L.append(f"| {c['criterion']}{det} | {c['measured']} | {c['limit']} | {st} |")
+    L.append("")
+    if res["fig6"]:
+        L += ["## Fig. 6 (7.33 rad/s, 40 kN, xi 0.03)", "",
+              "`fe` and `lumped` start like the paper's lumped model (rotary speed applied at once); `fe_ramp` uses "
+              "the paper's 10 s FE ramp. Full study: [fig6/report.md](fig6/report.md).", "",
+              "| case | model | engine | stick-slip | bit-speed peak [rad/s] | period [s] | stuck fraction | f_D [Hz] |",
+              "|---|---|---|---|---|---|---|---|"]
+        for r in res["fig6"]:
+            L.append(f"| {r['case']} | {r['model']} | {r['engine']} | {_f(r['stick_slip'])} | {_f(r['bit_speed_peak'])} | "
+                     f"{_f(r['stick_slip_period'])} | {_f(r['stuck_fraction'], 4)} | {_f(r['dominant_frequency_hz'], 2)} |")
+        L.append("")
+    if res["convergence"]:
+        keys = [k for k in res["convergence"][0] if k not in ("scheme", "step_s")]
+        L += ["## Co-simulation vs the monolithic truth", "",
+              "TopDrive.fmu + DrillString.fmu against the same top drive and string in one core stepper "
+              "(`drillstring.cosim.convergence_study`).", "",
+              "| scheme | step [ms] | " + " | ".join(keys) + " |", "|---|---|" + "---|" * len(keys)]
+        for r in res["convergence"]:
+            L.append(f"| {r['scheme']} | {1e3 * r['step_s']:g} | " + " | ".join(f"{r[k]:.4g}" for k in keys) + " |")
+        L.append("")
+    L += ["## Natural frequencies (top clamped, bit free)", "",
+          "| mode | FE 64+32 [rad/s] | exact [rad/s] | FE - exact | paper Table 2 [rad/s] | exact - paper |",
+          "|---|---|---|---|---|---|"]
+    for m in res["modal"]:
+        L.append(f"| {m['mode']} | {m['fe_rad_s']:.4f} | {m['exact_rad_s']:.4f} | {m['fe_vs_exact_pct']:+.3f} % | "
+                 f"{m['paper_rad_s']:.2f} | {m['exact_vs_paper_pct']:+.2f} % |")
+    L.append("")
+    path.write_text("\n".join(L), encoding="utf-8")
+    return path

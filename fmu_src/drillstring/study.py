@@ -344,3 +344,158 @@ def write_cases(path, study: StudyResult) -> Path:
                     row["verdict_matches_paper"] = _fmt(bool(bit["stick_slip"]) == bool(ref["stick_slip"]))
             w.writerow(row)
     return Path(path)
+
+
+# ------------------------------------------------------------------------------------------ validation
+FIG6_SCENARIO = "paper_fig6_fe_vs_lumped.toml"
+
+# acceptance limits of the validation set (relative unless stated)
+LIMITS = {
+    "lumped_vs_reference_peak": 0.005,       # bit-speed peak, lumped model vs RK45 reference
+    "lumped_vs_reference_period": 0.01,      # stick-slip period
+    "lumped_vs_reference_stuck": 0.02,       # stuck fraction
+    "fe_vs_reference_peak": 0.03,            # Fig. 6 'good agreement': FE (same start) vs reference
+    "fe_vs_reference_period": 0.03,
+    "fe_vs_reference_frequency_hz": 0.02,    # dominant frequency, absolute [Hz]
+    "cosim_final_bit_rms": 0.05,             # co-simulation at the smallest step vs monolithic [rad/s]
+    "modal_fe_vs_exact_pct": 0.5,            # modes 1-8, FE 64+32 vs the exact shaft
+    "modal_exact_vs_paper_pct": 2.5,         # modes 2-10, exact shaft vs the paper's Table 2
+}
+
+
+def scenarios_dir() -> Path:
+    from .cosim import repo_root
+
+    return repo_root() / "scenarios"
+
+
+def _criterion(name, measured, limit, ok, detail="", info=False):
+    status = "info" if info else ("not run" if ok is None else ("pass" if ok else "fail"))
+    return {"criterion": name, "measured": measured, "limit": limit, "status": status, "detail": detail}
+
+
+def _rel(a, b):
+    return abs(a / b - 1.0) if b else float("inf")
+
+
+def run_validation(out_dir, engine: str = "fmu", progress: bool = True, cosim: bool = True, fmu_root=None,
+                   scenario_path=None, convergence_kw=None) -> dict:
+    """The validation set; writes validation.md and validation.json into ``out_dir`` (and the Fig. 6
+    study into ``out_dir/fig6``).  Returns {'criteria': [...], 'modal': [...], 'convergence': [...],
+    'report': path}."""
+    import json
+
+    from .report import write_validation_report
+    from .scenario import load_scenario
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    crit = []
+    # 1-2. Fig. 6 and lumped vs reference
+    sc = load_scenario(scenario_path or scenarios_dir() / FIG6_SCENARIO, engine=engine)
+    study = run_study(sc, out / "fig6", progress=progress, fmu_root=fmu_root)
+    by = {(r.case.model, r.case.name.split("-")[0], r.case.friction_speed): r for r in study.results}
+    fig6 = []
+    for fs in ("angular", "slip_rate"):
+        ref = by.get(("reference", "reference", fs))
+        lum = by.get(("lumped", "lumped", fs))
+        fe = by.get(("fe", "fe", fs))
+        if ref is None or not ref.ok:
+            crit.append(_criterion(f"RK45 reference runs ({fs})", ref.error if ref else "missing", "-", False))
+            continue
+        rb = ref.analysis["bit"]
+        for label, r, kind in ((f"lumped ({engine}) vs RK45 reference", lum, "lumped"),
+                               ("FE 64+32 (same start) vs RK45 reference", fe, "fe")):
+            tag = f"{label}, friction {fs}"
+            if r is None or not r.ok:
+                crit.append(_criterion(tag, r.error if r else "missing", "-", False))
+                continue
+            b = r.analysis["bit"]
+            both = b["stick_slip"] and rb["stick_slip"]
+            crit.append(_criterion(f"{tag}: both stick and slip", f"{b['stick_slip']} / {rb['stick_slip']}",
+                                   "both true", bool(both)))
+            dp = _rel(b["bit_speed_peak"], rb["bit_speed_peak"])
+            dT = _rel(b["stick_slip_period"], rb["stick_slip_period"]) if both else float("nan")
+            crit.append(_criterion(f"{tag}: bit-speed peak", f"{b['bit_speed_peak']:.4f} vs {rb['bit_speed_peak']:.4f} "
+                                   f"rad/s ({100 * dp:.3f} %)", f"{100 * LIMITS[kind + '_vs_reference_peak']:g} %",
+                                   dp <= LIMITS[kind + "_vs_reference_peak"]))
+            crit.append(_criterion(f"{tag}: stick-slip period", f"{b['stick_slip_period']:.4f} vs "
+                                   f"{rb['stick_slip_period']:.4f} s ({100 * dT:.3f} %)",
+                                   f"{100 * LIMITS[kind + '_vs_reference_period']:g} %",
+                                   bool(dT <= LIMITS[kind + "_vs_reference_period"])))
+            if kind == "lumped":
+                ds = _rel(b["stuck_fraction"], rb["stuck_fraction"])
+                crit.append(_criterion(f"{tag}: stuck fraction", f"{b['stuck_fraction']:.4f} vs "
+                                       f"{rb['stuck_fraction']:.4f} ({100 * ds:.2f} %)",
+                                       f"{100 * LIMITS['lumped_vs_reference_stuck']:g} %",
+                                       ds <= LIMITS["lumped_vs_reference_stuck"]))
+            else:
+                fb = r.analysis["points"][-1]["dominant_frequency_hz"]
+                fr = ref.analysis["points"][-1]["dominant_frequency_hz"]
+                crit.append(_criterion(f"{tag}: dominant frequency", f"{fb:.2f} vs {fr:.2f} Hz",
+                                       f"{LIMITS['fe_vs_reference_frequency_hz']:g} Hz",
+                                       abs(fb - fr) <= LIMITS["fe_vs_reference_frequency_hz"] + 1e-9))
+        for r in (ref, lum, fe, by.get(("fe", "fe_ramp", fs))):
+            if r is not None and r.ok:
+                b = r.analysis["bit"]
+                fig6.append({"case": r.case.name, "model": r.case.model, "engine": r.case.engine if r.case.model !=
+                             "reference" else "reference", "friction_speed": fs, "stick_slip": b["stick_slip"],
+                             "bit_speed_peak": b["bit_speed_peak"], "stick_slip_period": b["stick_slip_period"],
+                             "stuck_fraction": b["stuck_fraction"],
+                             "dominant_frequency_hz": r.analysis["points"][-1]["dominant_frequency_hz"]})
+    # 3. co-simulation vs monolithic
+    conv = []
+    if not cosim:
+        crit.append(_criterion("co-simulation converges to the monolithic truth", "skipped (--no-cosim)", "-", None))
+    elif engine != "fmu":
+        crit.append(_criterion("co-simulation converges to the monolithic truth", "needs the FMUs (engine fmu)",
+                               "-", None))
+    else:
+        from . import cosim as cs
+
+        kw = dict(convergence_kw or {})
+        if fmu_root is not None:
+            kw.setdefault("fmus", cs.ensure_fmus(fmu_dir(64, 32, fmu_root)))
+        try:
+            conv = cs.convergence_study(**kw)
+        except Exception as e:  # recorded as a failed criterion
+            crit.append(_criterion("co-simulation convergence study runs", f"{type(e).__name__}: {e}", "-", False))
+        for scheme in sorted({r["scheme"] for r in conv}):
+            rows = sorted((r for r in conv if r["scheme"] == scheme), key=lambda r: -r["step_s"])
+            errs = [r["bit_speed_rms"] for r in rows]
+            mono = all(b < a for a, b in zip(errs, errs[1:]))
+            crit.append(_criterion(f"co-simulation ({scheme}): bit-speed RMS error decreases with the step",
+                                   ", ".join(f"{1e3 * r['step_s']:g} ms: {r['bit_speed_rms']:.3g}" for r in rows)
+                                   + " rad/s", "strictly decreasing", mono))
+            crit.append(_criterion(f"co-simulation ({scheme}): bit-speed RMS error at {1e3 * rows[-1]['step_s']:g} ms",
+                                   f"{errs[-1]:.3g} rad/s", f"{LIMITS['cosim_final_bit_rms']:g} rad/s",
+                                   errs[-1] <= LIMITS["cosim_final_bit_rms"]))
+    # 4. modal table
+    from .fe import fe_system
+    from .geometry import paper_string
+    from .modal import exact_frequencies, fe_frequencies
+    from .paper import tables
+
+    g = paper_string()
+    fe = fe_frequencies(fe_system(g), 10)
+    ex = exact_frequencies(g, 10)
+    paper = tables()["table2_torsional_natural_frequencies"]["omega_rad_s"]
+    modal = [{"mode": i + 1, "fe_rad_s": float(fe[i]), "exact_rad_s": float(ex[i]), "paper_rad_s": paper[i],
+              "fe_vs_exact_pct": float(100 * (fe[i] / ex[i] - 1)), "exact_vs_paper_pct": float(100 * (ex[i] / paper[i] - 1))}
+             for i in range(10)]
+    w1 = max(abs(m["fe_vs_exact_pct"]) for m in modal[:8])
+    crit.append(_criterion("modal: FE 64+32 vs exact shaft, modes 1-8", f"max {w1:.3f} %",
+                           f"{LIMITS['modal_fe_vs_exact_pct']:g} %", w1 <= LIMITS["modal_fe_vs_exact_pct"]))
+    w2 = max(abs(m["exact_vs_paper_pct"]) for m in modal[1:])
+    crit.append(_criterion("modal: exact shaft vs paper Table 2, modes 2-10", f"max {w2:.2f} %",
+                           f"{LIMITS['modal_exact_vs_paper_pct']:g} %", w2 <= LIMITS["modal_exact_vs_paper_pct"]))
+    crit.append(_criterion("modal: mode 1 vs paper Table 2 (3-D beam model; not a criterion)",
+                           f"{modal[0]['exact_rad_s']:.4f} vs {modal[0]['paper_rad_s']} rad/s "
+                           f"({modal[0]['exact_vs_paper_pct']:+.2f} %)", "-", None,
+                           "torsion-only models cannot reproduce the paper's first mode", info=True))
+    res = {"engine": engine, "criteria": crit, "fig6": fig6, "convergence": conv, "modal": modal,
+           "wall_s": time.perf_counter() - t0, "limits": LIMITS}
+    (out / "validation.json").write_text(json.dumps(res, indent=1, default=str))
+    res["report"] = write_validation_report(res, out / "validation.md")
+    return res
