@@ -463,11 +463,12 @@ def run_validation(out_dir, engine: str = "fmu", progress: bool = True, cosim: b
             crit.append(_criterion("co-simulation convergence study runs", f"{type(e).__name__}: {e}", "-", False))
         for scheme in sorted({r["scheme"] for r in conv}):
             rows = sorted((r for r in conv if r["scheme"] == scheme), key=lambda r: -r["step_s"])
+            for key, what in (("rotary_speed_rms", "rotary-speed"), ("bit_speed_rms", "bit-speed")):
+                e = [r[key] for r in rows]
+                crit.append(_criterion(f"co-simulation ({scheme}): {what} RMS error decreases with the step",
+                                       ", ".join(f"{1e3 * r['step_s']:g} ms: {r[key]:.3g}" for r in rows) + " rad/s",
+                                       "strictly decreasing", all(b < a for a, b in zip(e, e[1:]))))
             errs = [r["bit_speed_rms"] for r in rows]
-            mono = all(b < a for a, b in zip(errs, errs[1:]))
-            crit.append(_criterion(f"co-simulation ({scheme}): bit-speed RMS error decreases with the step",
-                                   ", ".join(f"{1e3 * r['step_s']:g} ms: {r['bit_speed_rms']:.3g}" for r in rows)
-                                   + " rad/s", "strictly decreasing", mono))
             crit.append(_criterion(f"co-simulation ({scheme}): bit-speed RMS error at {1e3 * rows[-1]['step_s']:g} ms",
                                    f"{errs[-1]:.3g} rad/s", f"{LIMITS['cosim_final_bit_rms']:g} rad/s",
                                    errs[-1] <= LIMITS["cosim_final_bit_rms"]))
