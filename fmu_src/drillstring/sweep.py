@@ -1,0 +1,756 @@
+"""Sweeps: stability maps and hysteresis sweeps of a scenario, run on dask.distributed.
+
+A sweep is an ordinary scenario file (``drillstring.scenario``: the base case at the top level, the
+grid axes as lists under ``[sweep]``, optional ``[[case]]`` variants) plus two optional tables that
+only this module reads (they are taken out before the scenario is validated):
+
+    [map]            what the stability map shows
+      x              swept key on the horizontal axis ["rotary_speed.value"]
+      y              swept key on the vertical axis ["wob.value"]
+      metric         run metric coloured: "stuck_fraction" (share of the statistics window the bit is
+                     stuck, the default), "stuck_fraction_steady" or "ssi" (stick-slip severity)
+      mark_paper     mark the paper's case points (rotary speed 2.09/5.24/7.33/11.52 rad/s at 40 kN,
+                     WOB 10/30/40/50 kN at 6.3 rad/s) [true]
+
+    [hysteresis]     up- and down-sweep in rotary speed, each run starting from the previous run's
+                     final state (``Stepper.get_state``/``set_state``)
+      enabled        [false]; when true every run of the scenario belongs to a chain: the runs that
+                     share every swept value except ``rotary_speed.value`` form one chain
+      directions     ["up", "down"] (either or both); "down" starts from the final state of the last
+                     "up" run when both are given, else from rest
+      ramp_time      the rotary speed (or set-point) moves linearly from the previous run's value to
+                     the new one over this time at the start of each chained run [s] > 0 [5.0]
+      map            also run the independent map runs of the same grid [false]
+
+Each run is a pure function of its parameters (nothing random), identified by ``run_id``, a hash of
+the resolved parameters (``case_signature``; a chained run's id also includes the previous run's
+id).  Direct and top-drive runs go through ``drillstring.study.simulate_case``: engine "core" is the
+core's ``Stepper`` + ``run_profile`` in process (the top drive in the same monolithic stepper),
+engine "fmu" the FMUs through ``drillstring.cosim.run_direct`` / ``run_coupled``.  Chained runs use
+the core's ``Stepper`` (its state is what is carried over).  No physics here.
+
+Execution: ``run_sweep`` submits the runs that are not finished yet to a dask.distributed cluster
+(a ``LocalCluster`` of single-threaded worker processes, by default one per core, or an existing
+scheduler), shows a tqdm bar over runs, and appends one row per finished run to
+``<out>/runs.parquet`` (a directory of Parquet part files, each written to a hidden temporary name
+and renamed into place, so a killed sweep never leaves a broken file; read it with
+``pyarrow.parquet.read_table`` or ``read_runs``).  A run that raises is recorded with its error and
+the others go on; a re-started sweep skips every run id already recorded.
+
+Per-run columns (SI units): parameters (rotary_speed [rad/s], wob [N], xi, friction_speed,
+topdrive_mode, drive, engine, model, t_end [s], sweep_json: every swept key), status ("ok", "error",
+"skipped": a chained run whose predecessor failed), error, and the metrics (see ``run_metrics``).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import time
+import tomllib
+import traceback
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ParameterError
+
+METRICS_VERSION = 1          # part of every run id: bump when the metric definitions change
+PAPER_ROTARY_SPEED_CASES = (2.09, 5.24, 7.33, 11.52)   # [rad/s] at 40 kN (Table 4)
+PAPER_WOB_CASES = (10e3, 30e3, 40e3, 50e3)             # [N] at 6.3 rad/s (Table 5)
+MAP_METRICS = ("stuck_fraction", "stuck_fraction_steady", "ssi")
+DIRECTIONS = ("up", "down")
+# swept key -> column of runs.parquet holding its value
+KEY_COLUMNS = {"rotary_speed.value": "rotary_speed", "wob.value": "wob", "damping.xi": "xi",
+               "topdrive.mode": "topdrive_mode", "friction.friction_speed": "friction_speed"}
+
+
+# ------------------------------------------------------------------------------------------ definition
+@dataclass(frozen=True)
+class MapOptions:
+    x: str = "rotary_speed.value"
+    y: str = "wob.value"
+    metric: str = "stuck_fraction"
+    mark_paper: bool = True
+
+
+@dataclass(frozen=True)
+class HysteresisOptions:
+    enabled: bool = False
+    directions: tuple = DIRECTIONS
+    ramp_time: float = 5.0
+    map: bool = False
+
+
+@dataclass
+class RunSpec:
+    """One run: a resolved ``Case`` plus, for chained (hysteresis) runs, its place in the chain."""
+
+    run_id: str
+    case: object                  # drillstring.scenario.Case
+    kind: str = "map"             # "map" or "hysteresis"
+    chain: str = ""               # chain label (the non-speed swept values) + direction
+    direction: str = ""           # "up" / "down"
+    step: int = 0                 # position in the chain
+    prev_run_id: str = ""         # chained runs: the run whose final state this one starts from
+    ramp_time: float = 0.0        # chained runs: speed transition time [s]
+
+
+@dataclass
+class Sweep:
+    scenario: object              # drillstring.scenario.Scenario
+    runs: list                    # RunSpec, in submission order (chains in order)
+    map: MapOptions
+    hysteresis: HysteresisOptions
+
+    @property
+    def name(self) -> str:
+        return self.scenario.name
+
+    def run(self, run_id: str) -> RunSpec:
+        for r in self.runs:
+            if r.run_id == run_id:
+                return r
+        raise ParameterError("run_id", run_id, "not a run of this sweep")
+
+
+def load_sweep(path, engine: str | None = None) -> Sweep:
+    """Read a sweep scenario: ``[map]`` and ``[hysteresis]`` are checked here, the rest by
+    ``drillstring.scenario`` (errors are ``ScenarioError`` naming the file, key and value)."""
+    from .scenario import ScenarioError
+
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(path, "file", str(path), "no such file", "file") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(path, "toml", str(path), f"not valid TOML: {e}", "syntax") from None
+    return sweep_from_dict(doc, path, engine=engine)
+
+
+def sweep_from_dict(doc: dict, path="<sweep>", engine: str | None = None) -> Sweep:
+    from .scenario import ScenarioError, scenario_from_dict
+
+    doc = copy.deepcopy(doc)
+    mp = doc.pop("map", {})
+    hy = doc.pop("hysteresis", {})
+
+    def fail(key, value, reason, kind="value"):
+        raise ScenarioError(path, key, value, reason, kind)
+
+    mopt = _options(MapOptions, mp, "map", fail)
+    hopt = _options(HysteresisOptions, hy, "hysteresis", fail)
+    if mopt.metric not in MAP_METRICS:
+        fail("map.metric", mopt.metric, f"must be one of {MAP_METRICS}")
+    if mopt.x == mopt.y:
+        fail("map.y", mopt.y, "must differ from map.x", "conflict")
+    dirs = tuple(hopt.directions)
+    if not dirs or any(d not in DIRECTIONS for d in dirs) or len(set(dirs)) != len(dirs):
+        fail("hysteresis.directions", list(dirs), f"a non-empty list of {DIRECTIONS} without repeats")
+    if not (hopt.ramp_time > 0 and math.isfinite(hopt.ramp_time)):
+        fail("hysteresis.ramp_time", hopt.ramp_time, "must be > 0")
+    hopt = dataclasses.replace(hopt, directions=dirs, ramp_time=float(hopt.ramp_time))
+    scenario = scenario_from_dict(doc, path, engine=engine)
+    swept = set().union(*(c.sweep.keys() for c in scenario.cases)) if scenario.cases else set()
+    if hopt.enabled:
+        if "rotary_speed.value" not in swept:
+            fail("hysteresis.enabled", True, "needs sweep.rotary_speed.value (the speeds of the chain)", "conflict")
+        for c in scenario.cases:
+            if c.model == "reference":
+                fail("model", "reference", "hysteresis runs need the core stepper (model 'fe' or 'lumped')",
+                     "conflict")
+            from .profiles import Ramp
+
+            if not isinstance(c.rotary_speed, Ramp):
+                fail("rotary_speed", "table", "hysteresis runs need a ramp for the first run of a chain", "conflict")
+    runs = []
+    if not hopt.enabled or hopt.map:
+        runs += [RunSpec(run_id(c), c) for c in scenario.cases]
+    if hopt.enabled:
+        runs += _chains(scenario.cases, hopt)
+    ids = [r.run_id for r in runs]
+    if len(set(ids)) != len(ids):
+        dup = next(i for i in ids if ids.count(i) > 1)
+        fail("sweep", dup, "two runs have identical parameters", "conflict")
+    return Sweep(scenario, runs, mopt, hopt)
+
+
+def _options(cls, table, name, fail):
+    if not isinstance(table, dict):
+        fail(name, table, "must be a table", "type")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    out = {}
+    for k, v in table.items():
+        if k not in fields:
+            fail(f"{name}.{k}", v, f"unknown key; known keys: {', '.join(fields)}", "unknown_key")
+        default = fields[k].default
+        if isinstance(default, bool):
+            if not isinstance(v, bool):
+                fail(f"{name}.{k}", v, "must be true or false", "type")
+        elif isinstance(default, float):
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                fail(f"{name}.{k}", v, "must be a number", "type")
+        elif isinstance(default, str):
+            if not isinstance(v, str):
+                fail(f"{name}.{k}", v, "must be a string", "type")
+        elif isinstance(default, tuple):
+            if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+                fail(f"{name}.{k}", v, "must be a list of strings", "type")
+            v = tuple(v)
+        out[k] = v
+    return cls(**out)
+
+
+def chain_label(case, exclude=("rotary_speed.value",)) -> str:
+    parts = [f"{k}={v}" for k, v in sorted(case.sweep.items()) if k not in exclude]
+    base = case.name.split("-")[0] if case.name and not case.sweep else ""
+    return ",".join(parts) or base or "all"
+
+
+def _chains(cases, hopt: HysteresisOptions) -> list:
+    groups: dict[str, list] = {}
+    for c in cases:
+        key = json.dumps({k: v for k, v in sorted(c.sweep.items()) if k != "rotary_speed.value"}, sort_keys=True)
+        groups.setdefault(key + "|" + _case_group(c), []).append(c)
+    out = []
+    for members in groups.values():
+        up = sorted(members, key=lambda c: c.rotary_speed_value)
+        label = chain_label(up[0])
+        prev = ""
+        for d in hopt.directions:
+            seq = up if d == "up" else up[::-1]
+            if d == "down" and "up" not in hopt.directions:
+                prev = ""
+            for i, c in enumerate(seq):
+                rid = run_id(c, extra={"hysteresis": d, "prev": prev, "ramp_time": hopt.ramp_time,
+                                       "first": bool(not prev)})
+                out.append(RunSpec(rid, c, "hysteresis", f"{label}:{d}", d, i, prev, hopt.ramp_time))
+                prev = rid
+    return out
+
+
+def _case_group(case) -> str:
+    """[[case]] variants form separate chains (their names differ before the swept labels)."""
+    return json.dumps(case_signature(case, skip_speed=True), sort_keys=True)
+
+
+# ------------------------------------------------------------------------------------------ identity
+def case_signature(case, skip_speed: bool = False) -> dict:
+    """Every resolved parameter that defines a run (JSON-able)."""
+
+    def prof(p):
+        return {"type": type(p).__name__, **dataclasses.asdict(p)}
+
+    sig = {
+        "metrics_version": METRICS_VERSION,
+        "engine": "reference" if case.model == "reference" else case.engine,
+        "model": case.model, "drive": case.drive, "mass": case.mass,
+        "geometry": [dataclasses.asdict(s) for s in case.geometry.sections],
+        "damping": None if case.damping is None else dataclasses.asdict(case.damping),
+        "c_hat": case.c_hat,
+        "friction": dataclasses.asdict(case.friction),
+        "rotary_speed": prof(case.rotary_speed),
+        "wob": prof(case.wob),
+        "topdrive": None if case.topdrive is None else dataclasses.asdict(case.topdrive),
+        "t_end": case.t_end, "internal_step": case.internal_step, "sample_rate": case.sample_rate,
+        "communication_step": case.communication_step if case.engine == "fmu" else None,
+        "coupling_scheme": case.coupling_scheme if case.engine == "fmu" and case.drive == "topdrive" else None,
+        "extrapolate_inputs": case.extrapolate_inputs if case.engine == "fmu" and case.drive == "topdrive" else None,
+        "observation_points": list(case.observation_points),
+        "protocol": dataclasses.asdict(case.protocol),
+        "pipe_point": case.pipe_point,
+    }
+    if skip_speed:
+        sig["rotary_speed"] = {k: v for k, v in sig["rotary_speed"].items() if k not in ("value", "values")}
+    return sig
+
+
+def run_id(case, extra: dict | None = None) -> str:
+    """Stable id of a run: sha256 of its canonical parameters (16 hex digits)."""
+    sig = case_signature(case)
+    if extra:
+        sig["chained"] = extra
+    text = json.dumps(sig, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+# ------------------------------------------------------------------------------------------ runs
+def run_metrics(run, case) -> dict:
+    """Metrics of one run, by the paper's protocol (``drillstring.analysis``) with the case's windows.
+
+    stuck_fraction, stuck_fraction_steady, stick_slip, ssi, bit_speed_peak, stick_slip_period [s],
+    stick_events, backward_rotation      ``bit_metrics`` (stuck fraction over the statistics window;
+                                         verdict, SSI, peak, period over the steady window)
+    bit_speed_mean/std/p2p [rad/s], bit_dominant_frequency_hz [Hz]      ``point_statistics`` at the bit
+    pipe_speed_mean/std/p2p, pipe_dominant_frequency_hz                  the same at ``pipe_point``
+    top_speed_mean/std [rad/s]           rotary speed at the top over the statistics window (it moves
+                                         in top-drive runs)
+    surface_torque_max [N.m]             largest surface torque over the statistics window
+    """
+    from .analysis import bit_metrics, point_statistics
+
+    p = case.protocol
+    t = run.time
+    out = dict(bit_metrics(t, run.data["bit_speed"], run.data["bit_mode"], p))
+    for name, x in (("bit", run.data["bit_speed"]), ("pipe", run.speed_at(case.pipe_point))):
+        st = point_statistics(t, np.asarray(x, float), p)
+        out[f"{name}_speed_mean"] = st["mean"]
+        out[f"{name}_speed_std"] = st["std"]
+        out[f"{name}_speed_p2p"] = st["p2p"]
+        out[f"{name}_dominant_frequency_hz"] = st["dominant_frequency_hz"]
+    w = (t >= p.statistics_window[0] - 1e-9) & (t <= p.statistics_window[1] + 1e-9)
+    top = run.data["rotary_speed"][w]
+    out["top_speed_mean"] = float(np.mean(top))
+    out["top_speed_std"] = float(np.std(top))
+    out["surface_torque_max"] = float(np.max(run.data["surface_torque"][w]))
+    return out
+
+
+def parameter_row(spec: RunSpec) -> dict:
+    c = spec.case
+    return {"run_id": spec.run_id, "name": c.name, "kind": spec.kind, "engine": "reference" if c.model == "reference"
+            else c.engine, "model": c.model, "drive": c.drive,
+            "topdrive_mode": c.topdrive.mode if c.topdrive is not None else "",
+            "friction_speed": c.friction_speed, "rotary_speed": c.rotary_speed_value, "wob": c.wob_value,
+            "xi": c.xi if c.xi is not None else float("nan"), "t_end": c.t_end, "internal_step": c.internal_step,
+            "sweep_json": json.dumps(c.sweep, sort_keys=True), "chain": spec.chain, "direction": spec.direction,
+            "step": spec.step, "prev_run_id": spec.prev_run_id}
+
+
+def _finish(row, t0, status, error=""):
+    row["status"] = status
+    row["error"] = error
+    row["wall_s"] = time.perf_counter() - t0
+    row["finished_at"] = time.time()
+    row["worker_pid"] = os.getpid()
+    return row
+
+
+def execute_run(spec: RunSpec) -> dict:
+    """One independent run (executed on a worker): the case through its engine, then its metrics.
+    Never raises: an error is returned in the row."""
+    from .study import simulate_case
+
+    t0 = time.perf_counter()
+    row = parameter_row(spec)
+    try:
+        run = simulate_case(spec.case)
+        row.update(run_metrics(run, spec.case))
+    except Exception as e:  # recorded; the sweep goes on
+        return _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")
+    return _finish(row, t0, "ok")
+
+
+def execute_chained(spec: RunSpec, prev: dict | None) -> dict:
+    """One chained (hysteresis) run on the core stepper.  ``prev`` is None (start from rest, with
+    the case's own rotary-speed profile) or the previous run's ``{"row", "state"}``: the stepper
+    starts from that state, the speed moves from the previous value to the case's value over
+    ``spec.ramp_time`` and the weight on bit is held at the case's value.  Time restarts at 0 in
+    every run, so the case's analysis windows apply to each run.  Returns ``{"row", "state"}``."""
+    from .profiles import Ramp, constant
+    from .simulate import run_profile
+    from .stepper import Stepper
+
+    t0 = time.perf_counter()
+    row = parameter_row(spec)
+    if prev is not None and (prev.get("state") is None or prev["row"].get("status") != "ok"):
+        return {"row": _finish(row, t0, "skipped", f"previous run {spec.prev_run_id} did not finish"),
+                "state": None}
+    try:
+        c = spec.case
+        system = c.system()
+        st = Stepper(system, c.friction, h=c.internal_step, topdrive=c.topdrive)
+        if prev is None:
+            speed, wob = c.rotary_speed, c.wob
+        else:
+            st.set_state(np.asarray(prev["state"], float))
+            st = Stepper(system, c.friction, h=c.internal_step, t0=-st.step_count * c.internal_step,
+                         topdrive=c.topdrive)
+            st.set_state(np.asarray(prev["state"], float))
+            speed = Ramp(c.rotary_speed_value, spec.ramp_time, start=0.0, initial=float(prev["row"]["rotary_speed"]))
+            wob = constant(c.wob_value)
+        run = run_profile(st, speed, wob, c.t_end, sample_rate=c.sample_rate, distances=c.observation_points)
+        row.update(run_metrics(run, c))
+        state = st.get_state()
+    except Exception as e:
+        return {"row": _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}"),
+                "state": None}
+    return {"row": _finish(row, t0, "ok"), "state": state}
+
+
+def warm_up() -> int:
+    """Load the numba kernel (from its cache) in this process: a 1-step run of a tiny string."""
+    from .damping import Rayleigh
+    from .fe import fe_system
+    from .friction import BitRockFriction
+    from .geometry import paper_string
+    from .profiles import constant
+    from .simulate import run_profile
+    from .stepper import Stepper
+    from .topdrive import TopDriveParams
+
+    g = paper_string(2, 1)
+    for td in (None, TopDriveParams.for_string(g)):
+        st = Stepper(fe_system(g, Rayleigh.from_ratio(0.03)), BitRockFriction(), topdrive=td)
+        run_profile(st, constant(1.0), constant(1e4), 0.025)
+    return os.getpid()
+
+
+# ------------------------------------------------------------------------------------------ storage
+def _schema():
+    import pyarrow as pa
+
+    s, f, i, b = pa.string(), pa.float64(), pa.int64(), pa.bool_()
+    cols = [("run_id", s), ("name", s), ("kind", s), ("status", s), ("error", s),
+            ("engine", s), ("model", s), ("drive", s), ("topdrive_mode", s), ("friction_speed", s),
+            ("rotary_speed", f), ("wob", f), ("xi", f), ("t_end", f), ("internal_step", f), ("sweep_json", s),
+            ("chain", s), ("direction", s), ("step", i), ("prev_run_id", s),
+            ("stuck_fraction", f), ("stuck_fraction_steady", f), ("stick_slip", b), ("ssi", f),
+            ("bit_speed_peak", f), ("stick_slip_period", f), ("stick_events", i), ("backward_rotation", b),
+            ("bit_speed_mean", f), ("bit_speed_std", f), ("bit_speed_p2p", f), ("bit_dominant_frequency_hz", f),
+            ("pipe_speed_mean", f), ("pipe_speed_std", f), ("pipe_speed_p2p", f), ("pipe_dominant_frequency_hz", f),
+            ("top_speed_mean", f), ("top_speed_std", f), ("surface_torque_max", f),
+            ("wall_s", f), ("finished_at", f), ("worker_pid", i)]
+    return pa.schema(cols)
+
+
+METRIC_COLUMNS = ("stuck_fraction", "stuck_fraction_steady", "stick_slip", "ssi", "bit_speed_peak",
+                  "stick_slip_period", "stick_events", "backward_rotation", "bit_speed_mean", "bit_speed_std",
+                  "bit_speed_p2p", "bit_dominant_frequency_hz", "pipe_speed_mean", "pipe_speed_std",
+                  "pipe_speed_p2p", "pipe_dominant_frequency_hz", "top_speed_mean", "top_speed_std",
+                  "surface_torque_max")
+
+
+class ResultStore:
+    """``<out>/runs.parquet``: a directory of Parquet part files (one per flush), each written to a
+    hidden temporary file and renamed into place (atomic on POSIX), plus ``<out>/states/<id>.npy``
+    (final states of chained runs, written the same way).  Rows are deduplicated by run id on
+    reading (the latest ``finished_at`` wins)."""
+
+    def __init__(self, out_dir, flush_rows: int = 8, flush_seconds: float = 5.0):
+        self.out = Path(out_dir)
+        self.dir = self.out / "runs.parquet"
+        self.states = self.out / "states"
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.flush_rows = flush_rows
+        self.flush_seconds = flush_seconds
+        self.buffer: list = []
+        self._last = time.monotonic()
+
+    def parts(self) -> list:
+        return sorted(p for p in self.dir.glob("part-*.parquet"))
+
+    def rows(self) -> list:
+        """All recorded rows (dicts), one per run id."""
+        import pyarrow.parquet as pq
+
+        best: dict = {}
+        for p in self.parts():
+            for r in pq.read_table(p).to_pylist():
+                old = best.get(r["run_id"])
+                if old is None or (r["finished_at"] or 0) >= (old["finished_at"] or 0):
+                    best[r["run_id"]] = r
+        return list(best.values())
+
+    def add(self, row: dict, state=None) -> None:
+        if state is not None:
+            self.states.mkdir(exist_ok=True)
+            tmp = self.states / f".{row['run_id']}.{uuid.uuid4().hex}.tmp.npy"
+            np.save(tmp, np.asarray(state, float))
+            os.replace(tmp, self.states / f"{row['run_id']}.npy")
+        self.buffer.append(row)
+        if len(self.buffer) >= self.flush_rows or time.monotonic() - self._last >= self.flush_seconds:
+            self.flush()
+
+    def load_state(self, rid: str):
+        p = self.states / f"{rid}.npy"
+        return np.load(p) if p.exists() else None
+
+    def flush(self) -> None:
+        self._last = time.monotonic()
+        if not self.buffer:
+            return
+        self._write(self.buffer)
+        self.buffer = []
+
+    def _write(self, rows) -> Path:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        schema = _schema()
+        table = pa.Table.from_pylist([{k: r.get(k) for k in schema.names} for r in rows], schema=schema)
+        name = f"part-{time.time_ns():020d}-{uuid.uuid4().hex[:8]}.parquet"
+        tmp = self.dir / f".{name}.tmp"
+        pq.write_table(table, tmp)
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, self.dir / name)
+        return self.dir / name
+
+    def compact(self) -> None:
+        """Rewrite the parts as one (the new part is in place before the old ones go)."""
+        self.flush()
+        old = self.parts()
+        if len(old) <= 1:
+            return
+        rows = self.rows()
+        self._write(sorted(rows, key=lambda r: r["finished_at"] or 0))
+        for p in old:
+            p.unlink()
+
+
+def read_runs(out_dir) -> list:
+    """Rows of ``<out_dir>/runs.parquet`` as dicts (one per run id)."""
+    return ResultStore(out_dir).rows()
+
+
+# ------------------------------------------------------------------------------------------ execution
+@dataclass
+class SweepResult:
+    sweep: Sweep
+    out_dir: Path
+    executed: list = field(default_factory=list)   # run ids executed by this call
+    skipped: list = field(default_factory=list)    # run ids already recorded before this call
+    rows: list = field(default_factory=list)       # every recorded row
+    stopped: bool = False                          # stopped before every run finished
+    wall: float = 0.0                              # [s] of this call
+    workers: int = 0
+    files: list = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        ids = {r["run_id"] for r in self.rows}
+        return all(s.run_id in ids for s in self.sweep.runs)
+
+
+def start_client(scheduler: str | None = None, workers: int | None = None, processes: bool = True):
+    """A dask.distributed Client: on ``scheduler`` (address) or on a new LocalCluster with
+    ``workers`` single-threaded worker processes (default: one per core)."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None,
+                           silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers: int | None = None,
+              client=None, progress: bool = True, stop_after: int | None = None, retry_failed: bool = False,
+              outputs: bool = True, runner=None, chained_runner=None) -> SweepResult:
+    """Run every run of ``sweep`` not yet recorded in ``out_dir`` (default results/<name>).
+
+    client        an existing distributed Client (else one is started: ``scheduler`` address or a
+                  LocalCluster of ``workers`` processes, closed at the end)
+    stop_after    stop (cancel the rest) once this many runs have been recorded by this call
+    retry_failed  run again the runs recorded with status "error" or "skipped"
+    outputs       write the map, hysteresis plot and summary when every run is recorded
+    runner, chained_runner   replace ``execute_run`` / ``execute_chained`` (tests)
+    """
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    t_start = time.perf_counter()
+    out = Path(out_dir) if out_dir else Path("results") / sweep.name
+    store = ResultStore(out)
+    recorded = {r["run_id"]: r for r in store.rows()}
+    done = {rid for rid, r in recorded.items() if not (retry_failed and r["status"] != "ok")}
+    for s in sweep.runs:   # a chained run is only done if its final state is there
+        if s.kind == "hysteresis" and s.run_id in done and recorded[s.run_id]["status"] == "ok" \
+                and not (store.states / f"{s.run_id}.npy").exists():
+            done.discard(s.run_id)
+    todo = [s for s in sweep.runs if s.run_id not in done]
+    result = SweepResult(sweep, out, skipped=[s.run_id for s in sweep.runs if s.run_id in done])
+    _ensure_fmus(todo)
+    own = client is None
+    cluster = None
+    if own and todo:
+        client, cluster = start_client(scheduler, workers)
+    runner = runner or execute_run
+    chained_runner = chained_runner or execute_chained
+    try:
+        if todo:
+            result.workers = len(client.scheduler_info()["workers"])
+            client.run(warm_up)
+            token = uuid.uuid4().hex[:8]
+            futures = {}
+            by_id = {}
+            for s in todo:
+                key = f"sweep-{s.run_id}-{token}"
+                if s.kind == "hysteresis":
+                    if not s.prev_run_id:
+                        prev = None
+                    elif s.prev_run_id in by_id:
+                        prev = by_id[s.prev_run_id]
+                    else:
+                        r = recorded[s.prev_run_id]
+                        prev = {"row": r, "state": store.load_state(s.prev_run_id)}
+                    fut = client.submit(chained_runner, s, prev, key=key, pure=False)
+                else:
+                    fut = client.submit(runner, s, key=key, pure=False)
+                by_id[s.run_id] = fut
+                futures[fut.key] = s
+            bar = tqdm(total=len(sweep.runs), initial=len(done), desc=sweep.name, unit="run", disable=not progress,
+                       smoothing=0.05)
+            n_err = 0
+            try:
+                ac = as_completed(list(by_id.values()))
+                for fut in ac:
+                    s = futures[fut.key]
+                    state = None
+                    try:
+                        res = fut.result()
+                        if s.kind == "hysteresis":
+                            row, state = res["row"], res["state"]
+                        else:
+                            row = res
+                    except Exception as e:  # the worker died or the task could not run
+                        row = _finish(parameter_row(s), time.perf_counter(), "error", f"{type(e).__name__}: {e}")
+                    store.add(row, state)
+                    result.executed.append(s.run_id)
+                    n_err += row["status"] != "ok"
+                    bar.update(1)
+                    bar.set_postfix_str(f"failed {n_err}" if n_err else "")
+                    if stop_after is not None and len(result.executed) >= stop_after:
+                        result.stopped = len(result.executed) < len(todo)
+                        for f in by_id.values():
+                            if not f.done():
+                                f.cancel()
+                        break
+            finally:
+                bar.close()
+                store.flush()
+    finally:
+        if own and client is not None:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    result.rows = store.rows()
+    if result.complete:
+        store.compact()
+    result.wall = time.perf_counter() - t_start
+    if outputs and result.complete:
+        from . import sweep_plots
+
+        result.files = sweep_plots.write_outputs(result)
+    return result
+
+
+def _ensure_fmus(todo) -> None:
+    """Build the FMUs a sweep needs once, before the workers look for them (shared file system)."""
+    from .study import fmu_dir
+
+    need = set()
+    for s in todo:
+        c = s.case
+        if c.engine == "fmu" and c.model != "reference" and s.kind != "hysteresis":
+            n = tuple(int(x.elements) for x in c.geometry.sections) if c.model == "fe" else (64, 32)
+            need.add(n)
+    if need:
+        from . import cosim
+
+        for n in sorted(need):
+            cosim.ensure_fmus(out_dir=fmu_dir(*n), pipe_elements=n[0], collar_elements=n[1])
+
+
+# ------------------------------------------------------------------------------------------ grids
+def axis_value(row: dict, key: str):
+    col = KEY_COLUMNS.get(key)
+    if col is not None and col in row and key in json.loads(row["sweep_json"] or "{}"):
+        return row[col]
+    return json.loads(row["sweep_json"] or "{}").get(key)
+
+
+def panel_key(row: dict, x: str, y: str) -> str:
+    sw = json.loads(row["sweep_json"] or "{}")
+    parts = [f"{k}={v}" for k, v in sorted(sw.items()) if k not in (x, y)]
+    base = row["name"].split("-")[0] if not sw else ""
+    return ", ".join(parts) or base or "all"
+
+
+def stability_grid(rows, x: str = "rotary_speed.value", y: str = "wob.value", metric: str = "stuck_fraction",
+                   kind: str = "map") -> dict:
+    """{panel: (xs, ys, Z)}: the metric of every map run on the x-by-y grid (Z[j, i] at ys[j], xs[i];
+    NaN where a run is missing or failed), one panel per combination of the other swept values."""
+    panels: dict = {}
+    for r in rows:
+        if r["kind"] != kind:
+            continue
+        xv, yv = axis_value(r, x), axis_value(r, y)
+        if xv is None or yv is None:
+            continue
+        panels.setdefault(panel_key(r, x, y), []).append((xv, yv, r))
+    out = {}
+    for p, pts in sorted(panels.items()):
+        xs = sorted({a for a, _, _ in pts})
+        ys = sorted({b for _, b, _ in pts})
+        Z = np.full((len(ys), len(xs)), np.nan)
+        for a, b, r in pts:
+            v = r.get(metric)
+            if r["status"] == "ok" and v is not None:
+                Z[ys.index(b), xs.index(a)] = float(v)
+        out[p] = (np.asarray(xs, float), np.asarray(ys, float), Z)
+    return out
+
+
+def hysteresis_curves(rows) -> dict:
+    """{chain label: {"up": [rows by speed], "down": [...]}} of the chained runs."""
+    out: dict = {}
+    for r in rows:
+        if r["kind"] != "hysteresis":
+            continue
+        label = r["chain"].rsplit(":", 1)[0]
+        out.setdefault(label, {}).setdefault(r["direction"], []).append(r)
+    for d in out.values():
+        for k in d:
+            d[k].sort(key=lambda r: r["step"])
+    return out
+
+
+def hysteresis_band(curves: dict) -> tuple | None:
+    """(lowest, highest) rotary speed [rad/s] at which the up- and down-sweeps disagree on the
+    stick-slip verdict, or None."""
+    up = {r["rotary_speed"]: r["stick_slip"] for r in curves.get("up", []) if r["status"] == "ok"}
+    down = {r["rotary_speed"]: r["stick_slip"] for r in curves.get("down", []) if r["status"] == "ok"}
+    diff = sorted(w for w in up if w in down and bool(up[w]) != bool(down[w]))
+    return (diff[0], diff[-1]) if diff else None
+
+
+# ------------------------------------------------------------------------------------------ CLI
+def add_parser(sub):
+    """Register ``drillstring sweep`` on an argparse sub-parser collection."""
+    p = sub.add_parser("sweep", help="stability map / hysteresis sweep of a scenario on dask.distributed")
+    p.add_argument("scenario", help="sweep scenario (TOML)")
+    p.add_argument("--scheduler", metavar="ADDR", default=None,
+                   help="address of an existing dask scheduler (default: a LocalCluster on this machine)")
+    p.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: all cores)")
+    p.add_argument("--out", metavar="DIR", default=None, help="output directory (default results/<name>)")
+    p.add_argument("--engine", choices=("core", "fmu"), default=None, help="override [scenario].engine")
+    p.add_argument("--retry-failed", action="store_true", help="run again the runs recorded as failed")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=sweep_command)
+    return p
+
+
+def sweep_command(args) -> int:
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError("--workers", args.workers, "must be >= 1")
+    sw = load_sweep(args.scenario, engine=args.engine)
+    res = run_sweep(sw, args.out, scheduler=args.scheduler, workers=args.workers, progress=not args.no_progress,
+                    retry_failed=args.retry_failed)
+    ok = sum(r["status"] == "ok" for r in res.rows)
+    print(f"{sw.name}: {len(res.executed)} runs executed, {len(res.skipped)} already done, {ok}/{len(sw.runs)} ok, "
+          f"wall {res.wall:.1f} s on {res.workers} workers -> {res.out_dir}")
+    for f in res.files:
+        print(f"  {f}")
+    return 0 if ok == len(sw.runs) else 1

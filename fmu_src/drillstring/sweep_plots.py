@@ -1,0 +1,232 @@
+"""Outputs of a sweep: stability map PNG, hysteresis PNG, markdown summary (from runs.parquet rows).
+
+stability_map.png   the map metric (stuck fraction or SSI) over the two map axes, one panel per
+                    combination of the other swept values (e.g. controller mode, friction reading);
+                    white line: the boundary of the stick-slip verdict; the paper's case points marked
+                    (filled: the paper reports stick-slip, open: it does not); grey x: failed runs
+hysteresis.png      steady stuck fraction and bit-speed standard deviation against rotary speed, up-
+                    and down-sweep, one row per chain
+summary.md          runs, failures, the paper's cases read off the map, the stick-slip boundary per
+                    map row, the hysteresis band per chain
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .sweep import (PAPER_ROTARY_SPEED_CASES, PAPER_WOB_CASES, hysteresis_band, hysteresis_curves,
+                    stability_grid)
+
+AXIS_LABELS = {"rotary_speed.value": ("rotary speed [rad/s]", 1.0), "wob.value": ("WOB [kN]", 1e-3),
+               "damping.xi": ("damping ratio xi [-]", 1.0)}
+METRIC_LABELS = {"stuck_fraction": "stuck fraction (statistics window)",
+                 "stuck_fraction_steady": "stuck fraction (steady window)", "ssi": "SSI = (max-min)/(2 mean)"}
+
+
+def paper_points() -> list:
+    """[(rotary speed [rad/s], wob [N], paper verdict stick-slip or None)] of Tables 4 and 5."""
+    from .paper import tables
+
+    t = tables()
+    t4 = t["table4_mean_speed_vs_rotary_speed"]["stick_slip"]
+    t5 = t["table5_mean_speed_vs_wob"]["stick_slip"]
+    pts = [(w, 40e3, t4.get(f"{w:g}")) for w in PAPER_ROTARY_SPEED_CASES]
+    pts += [(6.3, W, t5.get(f"{W:g}")) for W in PAPER_WOB_CASES]
+    return pts
+
+
+def _axis(key):
+    return AXIS_LABELS.get(key, (key, 1.0))
+
+
+def stability_map_png(rows, path, x="rotary_speed.value", y="wob.value", metric="stuck_fraction",
+                      mark_paper=True, title="") -> Path | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    grids = stability_grid(rows, x, y, metric)
+    if not grids:
+        return None
+    verdict = stability_grid(rows, x, y, "stick_slip")
+    n = len(grids)
+    ncol = min(n, 2 if n == 4 else 3)
+    nrow = math.ceil(n / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.6 * ncol, 4.6 * nrow), squeeze=False)
+    vmax = 1.0 if metric.startswith("stuck") else max(1e-9, max(float(np.nanmax(g[2])) if np.isfinite(g[2]).any()
+                                                                 else 0.0 for g in grids.values()))
+    (xl, xs_), (yl, ys_) = _axis(x), _axis(y)
+    mesh = None
+    for ax, (panel, (xs, ys, Z)) in zip(axes.flat, grids.items()):
+        X, Y = xs * xs_, ys * ys_
+        mesh = ax.pcolormesh(X, Y, np.ma.masked_invalid(Z), shading="nearest", vmin=0.0, vmax=vmax, cmap="magma")
+        V = verdict[panel][2]
+        if V.shape[0] > 1 and V.shape[1] > 1 and np.nanmin(V) < 0.5 < np.nanmax(V):
+            ax.contour(X, Y, np.nan_to_num(V, nan=0.0), levels=[0.5], colors="white", linewidths=1.2)
+        bad = [(X[i], Y[j]) for j in range(Z.shape[0]) for i in range(Z.shape[1]) if not np.isfinite(Z[j, i])]
+        if bad:
+            ax.plot(*zip(*bad), "x", color="0.6", ms=5, label="failed / missing")
+        if mark_paper and {x, y} == {"rotary_speed.value", "wob.value"}:
+            for i, (w, W, ss) in enumerate(paper_points()):
+                px, py = (w, W) if x == "rotary_speed.value" else (W, w)
+                ax.plot(px * xs_, py * ys_, "o", ms=8, mec="cyan", mew=1.6,
+                        mfc="cyan" if ss else "none", label=("paper case (filled: stick-slip)" if i == 0 else None))
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title(panel, fontsize=9)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    if handles:
+        axes.flat[0].legend(handles, labels, fontsize=7, loc="upper right")
+    fig.colorbar(mesh, ax=axes.ravel().tolist(), label=METRIC_LABELS.get(metric, metric))
+    fig.suptitle(title or "stability map (white line: stick-slip verdict boundary)", fontsize=10)
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def hysteresis_png(rows, path, title="") -> Path | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    curves = hysteresis_curves(rows)
+    if not curves:
+        return None
+    fig, axes = plt.subplots(len(curves), 2, figsize=(11, 3.4 * len(curves)), squeeze=False)
+    for (label, dirs), (a1, a2) in zip(sorted(curves.items()), axes):
+        for d, style in (("up", "o-"), ("down", "s--")):
+            rs = [r for r in dirs.get(d, []) if r["status"] == "ok"]
+            if not rs:
+                continue
+            w = [r["rotary_speed"] for r in rs]
+            a1.plot(w, [r["stuck_fraction_steady"] for r in rs], style, label=f"{d}-sweep", ms=4)
+            a2.plot(w, [r["bit_speed_std"] for r in rs], style, label=f"{d}-sweep", ms=4)
+        band = hysteresis_band(dirs)
+        for a in (a1, a2):
+            if band:
+                a.axvspan(band[0], band[1], color="orange", alpha=0.2, label="bistable band")
+            a.set_xlabel("rotary speed [rad/s]")
+            a.legend(fontsize=7)
+        a1.set_ylabel("stuck fraction (steady window)")
+        a2.set_ylabel("bit speed std [rad/s]")
+        a1.set_title(label, fontsize=9)
+    fig.suptitle(title or "hysteresis: each run starts from the previous run's final state", fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _ranges(xs, idx) -> str:
+    """'a - b, c' for the grid indices ``idx`` (contiguous runs joined)."""
+    runs, start = [], idx[0]
+    for a, b in zip(idx, idx[1:] + [None]):
+        if b != a + 1:
+            runs.append(f"{xs[start]:.3g}" if start == a else f"{xs[start]:.3g} - {xs[a]:.3g}")
+            start = b
+    return ", ".join(runs)
+
+
+def _nearest(xs, v):
+    return int(np.argmin(np.abs(np.asarray(xs) - v)))
+
+
+def summary_md(result, files) -> str:
+    sw = result.sweep
+    rows = result.rows
+    sc = sw.scenario
+    ok = [r for r in rows if r["status"] == "ok"]
+    err = [r for r in rows if r["status"] == "error"]
+    skip = [r for r in rows if r["status"] == "skipped"]
+    c0 = sc.cases[0]
+    lines = [f"# Sweep `{sw.name}`", "", sc.description or "", "",
+             f"* runs: {len(sw.runs)} ({len(ok)} ok, {len(err)} failed, {len(skip)} skipped after a failed "
+             f"predecessor); this call executed {len(result.executed)} on {result.workers} workers in "
+             f"{result.wall:.1f} s wall",
+             f"* engine `{c0.engine}`, model `{c0.model}`, t_end {c0.t_end:g} s per run, internal step "
+             f"{c0.internal_step * 1e3:g} ms, statistics window {list(c0.protocol.statistics_window)} s, "
+             f"steady window {list(c0.protocol.steady_window)} s",
+             f"* CPU time in the recorded runs: {sum(r['wall_s'] or 0 for r in rows):.1f} s", ""]
+    m = sw.map
+    grids = stability_grid(rows, m.x, m.y, m.metric)
+    verdicts = stability_grid(rows, m.x, m.y, "stick_slip")
+    ssi = stability_grid(rows, m.x, m.y, "ssi")
+    if grids and {m.x, m.y} == {"rotary_speed.value", "wob.value"}:
+        lines += ["## The paper's cases on the map", "",
+                  f"Nearest grid point of each case (metric `{m.metric}`; verdict = the bit sticks in the steady "
+                  "window).", ""]
+        lines += ["| panel | paper case | paper: stick-slip | grid point | " + m.metric + " | SSI | our verdict |",
+                  "|---|---|---|---|---|---|---|"]
+        for panel, (xs, ys, Z) in grids.items():
+            for w, W, ss in paper_points():
+                px, py = (w, W) if m.x == "rotary_speed.value" else (W, w)
+                i, j = _nearest(xs, px), _nearest(ys, py)
+                gx, gy = (xs[i], ys[j]) if m.x == "rotary_speed.value" else (ys[j], xs[i])
+                v, s, vd = Z[j, i], ssi[panel][2][j, i], verdicts[panel][2][j, i]
+                verdict = "" if not np.isfinite(vd) else ("stick-slip" if vd > 0.5 else "no stick")
+                lines.append(f"| {panel} | {w:g} rad/s, {W / 1e3:g} kN | {'yes' if ss else 'no'} | "
+                             f"{gx:.3g} rad/s, {gy / 1e3:.3g} kN | {v:.3f} | {s:.3f} | {verdict} |")
+        lines += ["", "## Stick-slip boundary", "",
+                  "Per WOB: the highest rotary speed of the grid with stick-slip, and whether every speed above it "
+                  "is free of it.", ""]
+        for panel, (xs, ys, V) in verdicts.items():
+            if m.x != "rotary_speed.value":
+                break
+            lines += [f"**{panel}**", "", "| WOB [kN] | stick-slip at [rad/s] | highest stick-slip speed [rad/s] |",
+                      "|---|---|---|"]
+            for j, W in enumerate(ys):
+                stick = [i for i in range(len(xs)) if V[j, i] > 0.5]
+                if stick:
+                    lines.append(f"| {W / 1e3:.4g} | {_ranges(xs, stick)} | {xs[stick[-1]]:.3g} |")
+                else:
+                    lines.append(f"| {W / 1e3:.4g} | none | - |")
+            lines.append("")
+    curves = hysteresis_curves(rows)
+    if curves:
+        lines += ["## Hysteresis", "",
+                  f"Each run starts from the previous run's final state; the speed moves to the new value over "
+                  f"{sw.hysteresis.ramp_time:g} s.", "",
+                  "| chain | stick-slip (up-sweep) [rad/s] | stick-slip (down-sweep) [rad/s] | bistable band [rad/s] |",
+                  "|---|---|---|---|"]
+        for label, dirs in sorted(curves.items()):
+            def ss(d):
+                w = [r["rotary_speed"] for r in dirs.get(d, []) if r["status"] == "ok" and r["stick_slip"]]
+                return f"{min(w):.3g} - {max(w):.3g}" if w else "none"
+            band = hysteresis_band(dirs)
+            lines.append(f"| {label} | {ss('up')} | {ss('down')} | "
+                         f"{'none' if not band else f'{band[0]:.3g} - {band[1]:.3g}'} |")
+        lines.append("")
+    if err:
+        lines += ["## Failed runs", ""]
+        for r in err[:20]:
+            lines.append(f"* `{r['name']}` ({r['run_id']}): {(r['error'] or '').splitlines()[0]}")
+        lines.append("")
+    lines += ["## Files", ""] + [f"* `{Path(f).name}`" for f in files] + ["* `runs.parquet/` (one row per run)", ""]
+    return "\n".join(lines)
+
+
+def write_outputs(result) -> list:
+    out = Path(result.out_dir)
+    files = []
+    m = result.sweep.map
+    p = stability_map_png(result.rows, out / "stability_map.png", m.x, m.y, m.metric, m.mark_paper,
+                          title=f"{result.sweep.name}: {METRIC_LABELS.get(m.metric, m.metric)}")
+    if p:
+        files.append(p)
+    p = hysteresis_png(result.rows, out / "hysteresis.png", title=f"{result.sweep.name}: hysteresis")
+    if p:
+        files.append(p)
+    md = out / "summary.md"
+    md.write_text(summary_md(result, files))
+    files.append(md)
+    return files
