@@ -35,7 +35,7 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
   Components.Drag topDrag(d=alpha*J_node[1]) "Mass-proportional Rayleigh damping of node 0";
   Components.Drag drag[N](d={alpha*J_node[i + 1] for i in 1:N}) "Mass-proportional Rayleigh damping alpha J_i of nodes 1..N";
   Units.AngularVelocity w_bit = node[N].w "Bit angular speed";
-  Units.Torque tau_surface = -flange_top.tau "Reaction torque at the top flange (torque the string loads the drive with, > 0 in drilling)";
+  Units.Torque tau_surface = flange_top.tau "Reaction torque at the top flange (torque the string loads the drive with, > 0 in drilling)";
   Units.Angle twist = top.phi - node[N].phi "Twist of the string (top angle - bit angle)";
 equation
   connect(flange_top, top.flange_a);

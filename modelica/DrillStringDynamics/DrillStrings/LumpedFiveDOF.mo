@@ -28,7 +28,7 @@ model LumpedFiveDOF "The paper's 5-DOF lumped-parameter drill string (Eq. 7-10),
   Components.Drag pipeDrag[3](each d=c_p) "Absolute damping c_p of the pipe inertias";
   Components.Drag bitDrag(d=c_b) "Absolute damping c_b of the collar/bit inertia";
   Units.AngularVelocity w_bit = bit.w "Bit angular speed";
-  Units.Torque tau_surface = spring[1].tau "Surface torque T_r = k_p (phi_r - phi_1)";
+  Units.Torque tau_surface = flange_top.tau "Surface torque T_r = k_p (phi_r - phi_1), the torque the string loads the rotary table with (> 0 in drilling)";
   Units.Angle twist = flange_top.phi - bit.phi "Twist of the string (top angle - bit angle)";
 equation
   connect(flange_top, spring[1].flange_a);

@@ -1,0 +1,24 @@
+within DrillStringDynamics.Validation;
+model FEString733Reference "FE case at 7.33 rad/s against the stored Python core run of the same discretisation"
+  extends Examples.FEString733;
+  parameter Real relTol = 0.02 "Relative tolerance of the comparison [1]";
+  parameter Units.AngularVelocity peak_ref = 16.5471 "Reference bit-speed peak, steady window 70-110 s";
+  parameter Units.Time period_ref = 5.8271 "Reference stick-slip period, steady window 70-110 s";
+  parameter Real stuckFraction_ref = 0.18810 "Reference stuck fraction, statistics window 10-110 s [1]";
+  StickSlipStatistics stats "Online figures of the bit";
+  Boolean passed "All figures within relTol of the reference (meaningful at the end of the run)";
+equation
+  stats.w = string.node[string.N].w;
+  stats.a = string.node[string.N].a;
+  stats.mode = bitRock.mode;
+  passed = abs(stats.peak - peak_ref) <= relTol*abs(peak_ref) and abs(stats.period - period_ref) <= relTol*abs(period_ref)
+    and abs(stats.stuckFraction - stuckFraction_ref) <= relTol*abs(stuckFraction_ref);
+  annotation (experiment(StartTime=0, StopTime=110, Interval=0.0125, Tolerance=1e-08),
+    Documentation(info="<html>
+<p>The <a href=\"modelica://DrillStringDynamics.Examples.FEString733\">FEString733</a> example (64 + 32
+elements, lumped mass, xi = 0.03, 10 s ramp to 7.33 rad/s, W_b = 40 kN, decay on the slip rate) with
+its figures compared to the project's Python core on the same discretisation:
+<code>Stepper(fe_system(paper_string(64, 32), Rayleigh.from_ratio(0.03), mass=\"lumped\"),
+BitRockFriction(friction_speed=\"slip_rate\"))</code>, h = 0.5 ms, sampled at 80 Hz.</p>
+</html>"));
+end FEString733Reference;
