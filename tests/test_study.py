@@ -1,0 +1,154 @@
+"""Study runner: the analysis it writes is the core's analysis of the same run; CSVs in fmpy's
+cross-check format; a failed case is recorded and the others go on; the paper lookup."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drillstring import study as study_mod
+from drillstring.analysis import analyse
+from drillstring.damping import Rayleigh
+from drillstring.fe import fe_system
+from drillstring.friction import BitRockFriction
+from drillstring.geometry import paper_string
+from drillstring.profiles import Ramp, constant
+from drillstring.report import paper_reference
+from drillstring.scenario import load_scenario
+from drillstring.simulate import run_profile
+from drillstring.stepper import Stepper
+
+DATA = Path(__file__).resolve().parent / "data"
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def short_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("short")
+    sc = load_scenario(DATA / "short.toml")
+    return study_mod.run_study(sc, out, progress=False)
+
+
+def read_summary(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_summary_matches_the_cores_analysis_of_the_same_run(short_study):
+    """Independent of the study code: build the same run from the core directly and analyse it."""
+    sc = short_study.scenario
+    rows = read_summary(short_study.out_dir / "summary.csv")
+    for case in sc.cases:
+        g = paper_string(16, 8)
+        st = Stepper(fe_system(g, Rayleigh.from_ratio(0.03)), BitRockFriction(friction_speed="slip_rate"), h=5e-4)
+        run = run_profile(st, Ramp(case.rotary_speed_value, 5.0), constant(case.wob_value), 20.0, sample_rate=80.0,
+                          distances=case.observation_points)
+        ref = analyse(run, case.protocol, case.observation_points)
+        mine = [r for r in rows if r["case"] == case.name]
+        assert [float(r["distance_above_bit_m"]) for r in mine] == list(case.observation_points)
+        for r, p in zip(mine, ref["points"]):
+            for k in ("mean", "std", "p2p", "dominant_frequency_hz"):
+                assert float(r[k]) == pytest.approx(p[k], rel=1e-12, abs=1e-12), (case.name, k)
+            assert float(r["stuck_fraction"]) == pytest.approx(ref["bit"]["stuck_fraction"], abs=1e-15)
+            assert float(r["ssi"]) == pytest.approx(ref["bit"]["ssi"], rel=1e-12)
+            assert r["stick_slip"] == ("true" if ref["bit"]["stick_slip"] else "false")
+
+
+def test_verdicts_and_parameters_in_summary(short_study):
+    rows = read_summary(short_study.out_dir / "summary.csv")
+    stick = [r for r in rows if r["case"] == "stick"]
+    slide = [r for r in rows if r["case"] == "slide"]
+    assert stick and slide and all(r["error"] == "" for r in rows)
+    assert {r["stick_slip"] for r in stick} == {"true"} and {r["stick_slip"] for r in slide} == {"false"}
+    assert float(stick[0]["rotary_speed"]) == 7.33 and float(slide[0]["wob"]) == 10000.0
+    assert stick[0]["friction_speed"] == "slip_rate" and float(stick[0]["xi"]) == 0.03
+    # the scenario says paper = table5: 10 kN is the paper's no-stick-slip column
+    assert slide[0]["paper_stick_slip"] == "false"
+    bit = [r for r in slide if float(r["distance_above_bit_m"]) == 0.0][0]
+    assert float(bit["paper_mean"]) == 6.3069
+
+
+def test_timeseries_csv_is_fmpy_cross_check_format(short_study):
+    from fmpy.util import read_csv
+
+    path = short_study.out_dir / "stick.csv"
+    header = path.read_text().splitlines()[0]
+    assert header.startswith('"time","rotary_speed","bit_speed"') and '"speed_0m"' in header
+    data = read_csv(str(path))
+    run = [r for r in short_study.results if r.case.name == "stick"][0].run
+    assert data.dtype.names[0] == "time" and data.size == run.time.size == 20 * 80 + 1
+    np.testing.assert_array_equal(data["time"], run.time)
+    np.testing.assert_array_equal(data["bit_speed"], run.data["bit_speed"])
+    np.testing.assert_array_equal(data["speed_1900m"], run.speed_at(1900.0))
+    assert np.all(np.diff(data["time"]) > 0)
+
+
+def test_failed_case_is_recorded_and_the_others_go_on(tmp_path, monkeypatch):
+    from drillstring.cosim import CoSimulationError
+
+    real = study_mod._run_core
+
+    def flaky(case, progress):
+        if case.name == "stick":
+            partial = np.zeros(3, dtype=[("time", "f8"), ("bit_speed", "f8")])
+            partial["time"] = [0.0, 0.0125, 0.025]
+            raise CoSimulationError("run stopped at t = 0.025 s: DrillString: boom", partial=partial)
+        return real(case, progress)
+
+    monkeypatch.setattr(study_mod, "_run_core", flaky)
+    res = study_mod.run_study(load_scenario(DATA / "short.toml"), tmp_path, progress=False, plots=False)
+    bad = [r for r in res.results if not r.ok]
+    assert [r.case.name for r in bad] == ["stick"] and "boom" in bad[0].error
+    assert (tmp_path / "slide.csv").exists() and not (tmp_path / "stick.csv").exists()
+    assert (tmp_path / "stick.partial.csv").read_text().startswith('"time","bit_speed"')
+    rows = read_summary(tmp_path / "summary.csv")
+    assert [r["error"] for r in rows if r["case"] == "stick"] == [bad[0].error]
+    assert len([r for r in rows if r["case"] == "slide"]) == 5
+    rep = (tmp_path / "report.md").read_text()
+    assert "**failed**" in rep and "boom" in rep
+
+
+def test_paper_reference_lookup():
+    rs = load_scenario(ROOT / "scenarios" / "paper_rotary_speed.toml")
+    got = {(c.rotary_speed_value): paper_reference("table4", c)["stick_slip"] for c in rs.cases}
+    assert got == {2.09: True, 5.24: True, 7.33: True, 11.52: False}
+    dmp = load_scenario(ROOT / "scenarios" / "paper_damping.toml")
+    v = {(c.model, c.xi): paper_reference("table7", c)["stick_slip"] for c in dmp.cases}
+    assert v == {("fe", 0.05): True, ("fe", 0.10): True, ("fe", 0.13): True, ("fe", 0.20): True,
+                 ("fe", 0.27): False, ("fe", 0.30): False, ("lumped", 0.10): True, ("lumped", 0.13): False}
+    wob = load_scenario(ROOT / "scenarios" / "paper_wob.toml")
+    ref = paper_reference("table5", wob.cases[0])
+    assert ref["stick_slip"] is False and ref["means"][0.0] == 6.3069
+
+
+def test_fmu_parameters_cover_the_case():
+    sc = load_scenario(ROOT / "scenarios" / "paper_damping.toml")
+    c = sc.case("xi0.10-slip_rate")
+    p = study_mod.fmu_string_parameters(c)
+    assert p["friction_speed"] == 1 and p["damping_from_ratio"] is False
+    assert (p["rayleigh_alpha"], p["rayleigh_beta"]) == (0.234721, 0.00440474)
+    assert p["pipe_length"] == 2000.0 and p["collar_inner_diameter"] == 0.0762 and p["h"] == 5e-4
+    lum = study_mod.fmu_string_parameters(sc.case("lumped_xi0.13-angular"))
+    assert lum["c_hat"] == 0.1638 and lum["friction_speed"] == 0 and "rayleigh_alpha" not in lum
+    td = load_scenario(ROOT / "scenarios" / "topdrive_stiff_vs_soft.toml")
+    soft = study_mod.fmu_topdrive_parameters(td.case("soft-angular"))
+    assert soft["soft_mode"] is True and soft["gains_from_mode"] is True and soft["inertia"] == 2900.0
+
+
+@pytest.mark.slow
+def test_fmu_engine_gives_the_cores_analysis(tmp_path):
+    """DrillString.fmu through the fmpy master against the core, same case (builds 16 + 8 FMUs)."""
+    sc_core = load_scenario(DATA / "short.toml", engine="core")
+    sc_fmu = load_scenario(DATA / "short.toml", engine="fmu")
+    for name in ("stick", "slide"):
+        a = study_mod.run_case(sc_core.case(name)).analysis
+        r = study_mod.run_case(sc_fmu.case(name), fmu_root=tmp_path)
+        assert r.ok, r.error
+        b = r.analysis
+        assert b["bit"]["stick_slip"] == a["bit"]["stick_slip"]
+        for p, q in zip(a["points"], b["points"]):
+            assert q["mean"] == pytest.approx(p["mean"], rel=2e-3)
+            assert q["dominant_frequency_hz"] == pytest.approx(p["dominant_frequency_hz"], abs=0.02)
