@@ -387,6 +387,24 @@ def execute_chained(spec: RunSpec, prev: dict | None) -> dict:
     return {"row": _finish(row, t0, "ok"), "state": state}
 
 
+def _safe_run(fn, spec):
+    """Worker-side wrapper: whatever ``fn`` raises becomes an error row (dependents still get a value)."""
+    t0 = time.perf_counter()
+    try:
+        return fn(spec)
+    except Exception as e:
+        return _finish(parameter_row(spec), t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")
+
+
+def _safe_chained(fn, spec, prev):
+    t0 = time.perf_counter()
+    try:
+        return fn(spec, prev)
+    except Exception as e:
+        return {"row": _finish(parameter_row(spec), t0, "error",
+                               f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}"), "state": None}
+
+
 def warm_up() -> int:
     """Load the numba kernel (from its cache) in this process: a 1-step run of a tiny string."""
     from .damping import Rayleigh
@@ -540,7 +558,7 @@ def start_client(scheduler: str | None = None, workers: int | None = None, proce
     if scheduler:
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None,
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
                            silence_logs=40)
     return Client(cluster), cluster
 
@@ -595,9 +613,9 @@ def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers:
                     else:
                         r = recorded[s.prev_run_id]
                         prev = {"row": r, "state": store.load_state(s.prev_run_id)}
-                    fut = client.submit(chained_runner, s, prev, key=key, pure=False)
+                    fut = client.submit(_safe_chained, chained_runner, s, prev, key=key, pure=False)
                 else:
-                    fut = client.submit(runner, s, key=key, pure=False)
+                    fut = client.submit(_safe_run, runner, s, key=key, pure=False)
                 by_id[s.run_id] = fut
                 futures[fut.key] = s
             bar = tqdm(total=len(sweep.runs), initial=len(done), desc=sweep.name, unit="run", disable=not progress,
@@ -665,10 +683,12 @@ def _ensure_fmus(todo) -> None:
 
 # ------------------------------------------------------------------------------------------ grids
 def axis_value(row: dict, key: str):
+    """The row's value of a swept key (or of an unswept key with its own column, e.g. wob.value)."""
+    sw = json.loads(row["sweep_json"] or "{}")
+    if key in sw:
+        return sw[key]
     col = KEY_COLUMNS.get(key)
-    if col is not None and col in row and key in json.loads(row["sweep_json"] or "{}"):
-        return row[col]
-    return json.loads(row["sweep_json"] or "{}").get(key)
+    return row.get(col) if col is not None else None
 
 
 def panel_key(row: dict, x: str, y: str) -> str:

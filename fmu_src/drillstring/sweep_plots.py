@@ -64,6 +64,14 @@ def stability_map_png(rows, path, x="rotary_speed.value", y="wob.value", metric=
     mesh = None
     for ax, (panel, (xs, ys, Z)) in zip(axes.flat, grids.items()):
         X, Y = xs * xs_, ys * ys_
+        if len(xs) == 1 or len(ys) == 1:   # a one-dimensional sweep: the metric along the swept axis
+            line, along, lab, other = (Z[0], X, xl, f"{yl} = {Y[0]:g}") if len(ys) == 1 else (Z[:, 0], Y, yl,
+                                                                                       f"{xl} = {X[0]:g}")
+            ax.plot(along, line, "o-")
+            ax.set_xlabel(lab)
+            ax.set_ylabel(METRIC_LABELS.get(metric, metric))
+            ax.set_title(f"{panel} ({other})", fontsize=9)
+            continue
         mesh = ax.pcolormesh(X, Y, np.ma.masked_invalid(Z), shading="nearest", vmin=0.0, vmax=vmax, cmap="magma")
         V = verdict[panel][2]
         if V.shape[0] > 1 and V.shape[1] > 1 and np.nanmin(V) < 0.5 < np.nanmax(V):
@@ -84,7 +92,8 @@ def stability_map_png(rows, path, x="rotary_speed.value", y="wob.value", metric=
     handles, labels = axes.flat[0].get_legend_handles_labels()
     if handles:
         axes.flat[0].legend(handles, labels, fontsize=7, loc="upper right")
-    fig.colorbar(mesh, ax=axes.ravel().tolist(), label=METRIC_LABELS.get(metric, metric))
+    if mesh is not None:
+        fig.colorbar(mesh, ax=axes.ravel().tolist(), label=METRIC_LABELS.get(metric, metric))
     fig.suptitle(title or "stability map (white line: stick-slip verdict boundary)", fontsize=10)
     path = Path(path)
     fig.savefig(path, dpi=110)
@@ -137,6 +146,10 @@ def _ranges(xs, idx) -> str:
     return ", ".join(runs)
 
 
+def _inside(xs, v) -> bool:
+    return xs.min() - 1e-9 * abs(v) <= v <= xs.max() + 1e-9 * abs(v)
+
+
 def _nearest(xs, v):
     return int(np.argmin(np.abs(np.asarray(xs) - v)))
 
@@ -163,13 +176,15 @@ def summary_md(result, files) -> str:
     ssi = stability_grid(rows, m.x, m.y, "ssi")
     if grids and {m.x, m.y} == {"rotary_speed.value", "wob.value"}:
         lines += ["## The paper's cases on the map", "",
-                  f"Nearest grid point of each case (metric `{m.metric}`; verdict = the bit sticks in the steady "
+                  f"Nearest grid point of each case inside the grid (metric `{m.metric}`; verdict = the bit sticks in the steady "
                   "window).", ""]
         lines += ["| panel | paper case | paper: stick-slip | grid point | " + m.metric + " | SSI | our verdict |",
                   "|---|---|---|---|---|---|---|"]
         for panel, (xs, ys, Z) in grids.items():
             for w, W, ss in paper_points():
                 px, py = (w, W) if m.x == "rotary_speed.value" else (W, w)
+                if not (_inside(xs, px) and _inside(ys, py)):
+                    continue
                 i, j = _nearest(xs, px), _nearest(ys, py)
                 gx, gy = (xs[i], ys[j]) if m.x == "rotary_speed.value" else (ys[j], xs[i])
                 v, s, vd = Z[j, i], ssi[panel][2][j, i], verdicts[panel][2][j, i]
@@ -177,8 +192,8 @@ def summary_md(result, files) -> str:
                 lines.append(f"| {panel} | {w:g} rad/s, {W / 1e3:g} kN | {'yes' if ss else 'no'} | "
                              f"{gx:.3g} rad/s, {gy / 1e3:.3g} kN | {v:.3f} | {s:.3f} | {verdict} |")
         lines += ["", "## Stick-slip boundary", "",
-                  "Per WOB: the highest rotary speed of the grid with stick-slip, and whether every speed above it "
-                  "is free of it.", ""]
+                  "Per WOB: the rotary speeds of the grid where the bit sticks in the steady window, and the highest "
+                  "of them.", ""]
         for panel, (xs, ys, V) in verdicts.items():
             if m.x != "rotary_speed.value":
                 break

@@ -1,0 +1,294 @@
+"""Sweeps on dask.distributed (issue 6): grid expansion, resume, failures, worker-count independence,
+the map against direct runs, hysteresis chains.  A 16 + 8 element string and 20 s runs keep this fast."""
+
+import copy
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+pytest.importorskip("pyarrow")
+
+import cloudpickle  # noqa: E402
+
+from drillstring import sweep as S  # noqa: E402
+from drillstring.analysis import Protocol, bit_metrics  # noqa: E402
+from drillstring.damping import Rayleigh  # noqa: E402
+from drillstring.fe import fe_system  # noqa: E402
+from drillstring.friction import BitRockFriction  # noqa: E402
+from drillstring.geometry import paper_string  # noqa: E402
+from drillstring.profiles import Ramp, constant  # noqa: E402
+from drillstring.simulate import run_profile  # noqa: E402
+from drillstring.stepper import Stepper  # noqa: E402
+
+# the fault-injecting runners below travel to the worker processes by value
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+T_END = 20.0
+WINDOWS = {"statistics_window": [4.0, 20.0], "p2p_window": [10.0, 20.0], "steady_window": [10.0, 20.0]}
+PROTOCOL = Protocol((4.0, 20.0), (10.0, 20.0), (10.0, 20.0), 80.0)
+
+
+def tiny_doc(speeds=(2.0, 7.33), wobs=(10000.0, 40000.0), **over):
+    doc = {"model": "fe", "drive": "direct", "t_end": T_END,
+           "scenario": {"name": "tiny", "engine": "core"},
+           "geometry": {"pipe_elements": 16, "collar_elements": 8},
+           "damping": {"xi": 0.03}, "friction": {"friction_speed": "angular"},
+           "rotary_speed": {"ramp_time": 0.0}, "wob": {"value": 40000.0},
+           "analysis": dict(WINDOWS),
+           "sweep": {"rotary_speed": {"value": list(speeds)}, "wob": {"value": list(wobs)}}}
+    for k, v in over.items():
+        doc[k] = v
+    return doc
+
+
+@pytest.fixture(scope="module")
+def client2():
+    client, cluster = S.start_client(workers=2)
+    yield client
+    client.close()
+    cluster.close()
+
+
+# ------------------------------------------------------------------------------------------ expansion
+def test_grid_expansion_ids_and_chains():
+    doc = tiny_doc(speeds=(1.0, 2.0, 3.0), wobs=(1e4, 2e4), drive="topdrive")
+    doc["sweep"]["topdrive"] = {"mode": ["stiff", "soft"]}
+    sw = S.sweep_from_dict(doc)
+    assert len(sw.runs) == 12
+    pts = {(r.case.rotary_speed_value, r.case.wob_value, r.case.topdrive.mode) for r in sw.runs}
+    assert pts == {(w, W, m) for w in (1.0, 2.0, 3.0) for W in (1e4, 2e4) for m in ("stiff", "soft")}
+    ids = [r.run_id for r in sw.runs]
+    assert len(set(ids)) == 12
+    # stable: the same file gives the same ids; any parameter change gives new ones
+    assert [r.run_id for r in S.sweep_from_dict(copy.deepcopy(doc)).runs] == ids
+    doc2 = copy.deepcopy(doc)
+    doc2["t_end"] = 40.0
+    doc2["analysis"] = {**WINDOWS}
+    assert not set(ids) & {r.run_id for r in S.sweep_from_dict(doc2).runs}
+    doc3 = copy.deepcopy(doc)
+    doc3["damping"] = {"xi": 0.05}
+    assert not set(ids) & {r.run_id for r in S.sweep_from_dict(doc3).runs}
+
+    h = tiny_doc(speeds=(3.0, 1.0, 2.0), wobs=(1e4, 2e4), hysteresis={"enabled": True, "ramp_time": 2.0})
+    hs = S.sweep_from_dict(h)
+    assert all(r.kind == "hysteresis" for r in hs.runs) and len(hs.runs) == 12
+    for W in (1e4, 2e4):
+        chain = [r for r in hs.runs if r.case.wob_value == W]
+        assert [r.case.rotary_speed_value for r in chain] == [1.0, 2.0, 3.0, 3.0, 2.0, 1.0]
+        assert [r.direction for r in chain] == ["up"] * 3 + ["down"] * 3
+        assert chain[0].prev_run_id == ""
+        assert [r.prev_run_id for r in chain[1:]] == [r.run_id for r in chain[:-1]]   # down starts from up's end
+    # a chained run is not the independent run of the same point
+    with_map = S.sweep_from_dict(tiny_doc(speeds=(1.0, 2.0), wobs=(1e4,), hysteresis={"enabled": True, "map": True}))
+    assert len({r.run_id for r in with_map.runs}) == 2 + 4
+
+
+def test_sweep_options_are_checked():
+    from drillstring.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match="map.metric"):
+        S.sweep_from_dict(tiny_doc(map={"metric": "stuckfraction"}))
+    with pytest.raises(ScenarioError, match="hysteresis.directions"):
+        S.sweep_from_dict(tiny_doc(hysteresis={"enabled": True, "directions": ["sideways"]}))
+    with pytest.raises(ScenarioError, match="hysteresis.ramp_tme"):
+        S.sweep_from_dict(tiny_doc(hysteresis={"ramp_tme": 1.0}))
+    doc = tiny_doc(hysteresis={"enabled": True})
+    del doc["sweep"]["rotary_speed"]
+    doc["rotary_speed"]["value"] = 2.0
+    with pytest.raises(ScenarioError, match="sweep.rotary_speed.value"):
+        S.sweep_from_dict(doc)
+    with pytest.raises(ScenarioError, match="wob.value"):      # the scenario layer's own checks still apply
+        S.sweep_from_dict(tiny_doc(wobs=(-1.0,)))
+
+
+# ------------------------------------------------------------------------------------------ resume
+def test_resume_runs_exactly_the_missing_ones(client2, tmp_path):
+    sw = S.sweep_from_dict(tiny_doc(speeds=(2.0, 5.0, 7.33, 12.0), wobs=(1e4, 4e4)))
+    all_ids = {r.run_id for r in sw.runs}
+    first = S.run_sweep(sw, tmp_path, client=client2, progress=False, stop_after=3)
+    assert first.stopped and not first.complete
+    assert len(first.executed) == 3
+    rec1 = {r["run_id"]: r for r in S.read_runs(tmp_path)}
+    assert set(rec1) == set(first.executed)
+    assert not (tmp_path / "summary.md").exists()
+    # what a kill in the middle of a write leaves behind: a hidden temporary part, ignored
+    (tmp_path / "runs.parquet" / ".part-99999999999999999999-deadbeef.parquet.tmp").write_bytes(b"PAR1 garbage")
+    second = S.run_sweep(S.sweep_from_dict(tiny_doc(speeds=(2.0, 5.0, 7.33, 12.0), wobs=(1e4, 4e4))), tmp_path,
+                         client=client2, progress=False)
+    assert set(second.skipped) == set(first.executed)
+    assert sorted(second.executed) == sorted(all_ids - set(first.executed))
+    assert second.complete
+    rows = S.read_runs(tmp_path)
+    assert {r["run_id"] for r in rows} == all_ids and len(rows) == len(all_ids)
+    for rid, r in rec1.items():   # finished runs are untouched
+        again = next(x for x in rows if x["run_id"] == rid)
+        assert again["finished_at"] == r["finished_at"] and again["stuck_fraction"] == r["stuck_fraction"]
+    import pyarrow.parquet as pq
+
+    assert pq.read_table(tmp_path / "runs.parquet").num_rows == len(all_ids)   # compacted, no duplicates
+    third = S.run_sweep(sw, tmp_path, client=client2, progress=False)
+    assert third.executed == [] and (tmp_path / "stability_map.png").exists()
+
+
+# ------------------------------------------------------------------------------------------ failures
+def failing_runner(spec):
+    if spec.case.rotary_speed_value == 5.0:
+        raise RuntimeError("injected failure at 5 rad/s")
+    return S.execute_run(spec)
+
+
+def failing_chained(spec, prev):
+    if spec.case.rotary_speed_value == 2.0 and spec.direction == "up" and spec.case.wob_value == 1e4:
+        raise RuntimeError("injected chain failure")
+    return S.execute_chained(spec, prev)
+
+
+def test_failing_run_is_recorded_and_the_rest_go_on(client2, tmp_path):
+    sw = S.sweep_from_dict(tiny_doc(speeds=(2.0, 5.0, 12.0), wobs=(1e4, 4e4)))
+    res = S.run_sweep(sw, tmp_path, client=client2, progress=False, runner=failing_runner)
+    rows = {r["run_id"]: r for r in res.rows}
+    assert len(rows) == 6
+    bad = [r for r in rows.values() if r["status"] != "ok"]
+    assert len(bad) == 2 and all(r["rotary_speed"] == 5.0 for r in bad)
+    assert all("injected failure at 5 rad/s" in r["error"] and r["status"] == "error" for r in bad)
+    assert all(r["stuck_fraction"] is None for r in bad)
+    good = [r for r in rows.values() if r["status"] == "ok"]
+    assert len(good) == 4 and all(0.0 <= r["stuck_fraction"] <= 1.0 for r in good)
+    assert "injected failure" in (tmp_path / "summary.md").read_text()
+    # recorded failures are finished runs; --retry-failed redoes exactly them
+    again = S.run_sweep(sw, tmp_path, client=client2, progress=False)
+    assert again.executed == []
+    retry = S.run_sweep(sw, tmp_path, client=client2, progress=False, retry_failed=True)
+    assert sorted(retry.executed) == sorted(r["run_id"] for r in bad)
+    assert all(r["status"] == "ok" for r in retry.rows)
+
+
+def test_failing_chained_run_skips_its_successors_only(client2, tmp_path):
+    doc = tiny_doc(speeds=(1.0, 2.0, 3.0), wobs=(1e4, 4e4), hysteresis={"enabled": True, "ramp_time": 2.0})
+    res = S.run_sweep(S.sweep_from_dict(doc), tmp_path, client=client2, progress=False, chained_runner=failing_chained)
+    rows = res.rows
+    assert len(rows) == 12
+    low = sorted((r for r in rows if r["wob"] == 1e4), key=lambda r: (r["direction"] != "up", r["step"]))
+    assert [r["status"] for r in low] == ["ok", "error"] + ["skipped"] * 4
+    assert all(r["status"] == "ok" for r in rows if r["wob"] == 4e4)
+
+
+# ------------------------------------------------------------------------------------------ workers
+def test_one_and_two_workers_give_identical_metrics(client2, tmp_path):
+    doc = tiny_doc(speeds=(2.0, 7.33, 12.0), wobs=(1e4, 4e4))
+    c1, k1 = S.start_client(workers=1)
+    try:
+        r1 = S.run_sweep(S.sweep_from_dict(doc), tmp_path / "w1", client=c1, progress=False, outputs=False)
+    finally:
+        c1.close()
+        k1.close()
+    r2 = S.run_sweep(S.sweep_from_dict(doc), tmp_path / "w2", client=client2, progress=False, outputs=False)
+    assert (r1.workers, r2.workers) == (1, 2)
+    a = {r["run_id"]: r for r in r1.rows}
+    b = {r["run_id"]: r for r in r2.rows}
+    assert set(a) == set(b) and len(a) == 6
+    assert len({r["worker_pid"] for r in a.values()}) == 1
+    for rid in a:
+        assert a[rid]["status"] == b[rid]["status"] == "ok"
+        for k in S.METRIC_COLUMNS:
+            assert a[rid][k] == b[rid][k] or (a[rid][k] != a[rid][k] and b[rid][k] != b[rid][k]), k
+
+
+# ------------------------------------------------------------------------------------------ the map
+def _direct(omega, wob, friction_speed="angular"):
+    st = Stepper(fe_system(paper_string(16, 8), Rayleigh.from_ratio(0.03)), BitRockFriction(friction_speed=friction_speed))
+    run = run_profile(st, constant(omega), constant(wob), T_END)
+    return bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"], PROTOCOL)
+
+
+def test_stability_map_reproduces_direct_runs(client2, tmp_path):
+    speeds, wobs = (2.0, 12.0), (1e4, 4e4)
+    doc = tiny_doc(speeds=speeds, wobs=wobs)
+    doc["sweep"]["friction"] = {"friction_speed": ["angular", "slip_rate"]}
+    res = S.run_sweep(S.sweep_from_dict(doc), tmp_path, client=client2, progress=False)
+    grids = S.stability_grid(res.rows, metric="stuck_fraction")
+    ssi = S.stability_grid(res.rows, metric="ssi")
+    assert set(grids) == {"friction.friction_speed=angular", "friction.friction_speed=slip_rate"}
+    verdicts = []
+    for fs in ("angular", "slip_rate"):
+        xs, ys, Z = grids[f"friction.friction_speed={fs}"]
+        assert list(xs) == list(speeds) and list(ys) == list(wobs)
+        for j, W in enumerate(wobs):
+            for i, w in enumerate(speeds):
+                ref = _direct(w, W, fs)
+                assert Z[j, i] == pytest.approx(ref["stuck_fraction"], abs=1e-12)
+                assert ssi[f"friction.friction_speed={fs}"][2][j, i] == pytest.approx(ref["ssi"], rel=1e-12)
+                verdicts.append(ref["stick_slip"])
+    assert any(verdicts) and not all(verdicts)       # the grid crosses the stick-slip boundary
+    png = tmp_path / "stability_map.png"
+    assert png.exists() and png.stat().st_size > 10_000
+    text = (tmp_path / "summary.md").read_text()
+    assert "7.33 rad/s, 40 kN" in text and "## Stick-slip boundary" in text
+
+
+# ------------------------------------------------------------------------------------------ hysteresis
+def test_chained_runs_continue_from_the_previous_state_and_resume(client2, tmp_path):
+    doc = tiny_doc(speeds=(2.0, 7.33, 12.0), wobs=(4e4,), hysteresis={"enabled": True, "ramp_time": 2.0})
+    sw = S.sweep_from_dict(doc)
+    first = S.run_sweep(sw, tmp_path / "a", client=client2, progress=False, stop_after=2)
+    assert len(first.executed) == 2
+    rest = S.run_sweep(S.sweep_from_dict(doc), tmp_path / "a", client=client2, progress=False)
+    assert len(rest.executed) == len(sw.runs) - 2
+    whole = S.run_sweep(S.sweep_from_dict(doc), tmp_path / "b", client=client2, progress=False)
+    a = {r["run_id"]: r for r in rest.rows}
+    b = {r["run_id"]: r for r in whole.rows}
+    assert set(a) == set(b)
+    for rid in a:   # the resumed chain equals the uninterrupted one
+        for k in S.METRIC_COLUMNS:
+            assert a[rid][k] == b[rid][k] or (a[rid][k] != a[rid][k] and b[rid][k] != b[rid][k])
+    # run the first two steps of the up-sweep by hand: step 2 starts from step 1's final state
+    st = Stepper(fe_system(paper_string(16, 8), Rayleigh.from_ratio(0.03)), BitRockFriction())
+    run_profile(st, constant(2.0), constant(4e4), T_END)
+    state = st.get_state()
+    st2 = Stepper(st.system, st.friction, t0=-st.step_count * st.h)
+    st2.set_state(state)
+    run = run_profile(st2, Ramp(7.33, 2.0, initial=2.0), constant(4e4), T_END)
+    ref = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"], PROTOCOL)
+    up = sorted((r for r in whole.rows if r["direction"] == "up"), key=lambda r: r["step"])
+    assert up[1]["rotary_speed"] == 7.33
+    assert up[1]["stuck_fraction"] == pytest.approx(ref["stuck_fraction"], abs=1e-12)
+    # from rest, an abrupt 7.33 rad/s start sticks (the paper's Fig. 6); continuing from the
+    # 2 rad/s state is a different run
+    cold = _direct(7.33, 4e4)
+    assert cold["stick_slip"]
+    assert (tmp_path / "b" / "hysteresis.png").exists()
+
+
+# ------------------------------------------------------------------------------------------ CLI
+def test_cli_function(tmp_path):
+    import argparse
+
+    toml = tmp_path / "s.toml"
+    toml.write_text("""
+model = "fe"
+t_end = 20.0
+[scenario]
+name = "cli_tiny"
+engine = "core"
+[geometry]
+pipe_elements = 16
+collar_elements = 8
+[rotary_speed]
+value = 2.0
+[wob]
+value = 40000.0
+[analysis]
+statistics_window = [4.0, 20.0]
+p2p_window = [10.0, 20.0]
+steady_window = [10.0, 20.0]
+[sweep]
+rotary_speed.value = [2.0, 12.0]
+""")
+    p = argparse.ArgumentParser()
+    S.add_parser(p.add_subparsers(dest="command"))
+    args = p.parse_args(["sweep", str(toml), "--workers", "1", "--out", str(tmp_path / "out"), "--no-progress"])
+    assert args.func(args) == 0
+    assert {f.name for f in (tmp_path / "out").iterdir()} >= {"runs.parquet", "stability_map.png", "summary.md"}
+    assert len(S.read_runs(tmp_path / "out")) == 2
