@@ -13,7 +13,9 @@ from drillstring.errors import ParameterError
 from drillstring.scenario import ScenarioError, load_scenario, schema_keys, scenario_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
+ALL_SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
+# sweep files (with [map] or [hysteresis]) are read by drillstring.sweep; the studies by load_scenario
+SCENARIOS = [p for p in ALL_SCENARIOS if not re.search(r"^\[(map|hysteresis)\]", p.read_text(), re.M)]
 
 BASE = """
 t_end = 20.0
@@ -232,6 +234,11 @@ def test_alpha_beta_given_directly(tmp_path):
     sc = load_scenario(write(tmp_path, BASE + "\n[damping]\nxi = 0.10\nalpha = 0.234721\nbeta = 0.00440474\n"))
     c = sc.cases[0]
     assert (c.damping.alpha, c.damping.beta, c.xi) == (0.234721, 0.00440474, 0.10)
+
+
+def test_sweep_file_is_pointed_to_drillstring_sweep(tmp_path):
+    e = error(tmp_path, BASE + "\n[map]\nx = 1\n")
+    assert e.kind == "unknown_key" and e.key == "map" and "drillstring sweep" in str(e)
 
 
 def test_dict_loader_names_its_source():

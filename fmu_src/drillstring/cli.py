@@ -4,6 +4,7 @@
     drillstring run        run a scenario file: time series, summary.csv, plots, report.md
     drillstring validate   the validation set, one report with pass/fail per criterion
     drillstring build      build the FMUs (build_fmu.py)
+    drillstring sweep      stability maps and hysteresis sweeps (drillstring.sweep)
 """
 
 from __future__ import annotations
@@ -74,7 +75,8 @@ def _run(args) -> int:
                   f"t_end {c.t_end:g} s")
         return 0
     out = Path(args.out) if args.out else Path("results") / sc.name
-    study = run_study(sc, out, progress=not args.quiet, cases=args.case, plots=not args.no_plots)
+    study = run_study(sc, out, progress=not args.quiet, cases=args.case, plots=not args.no_plots,
+                      fmu_root=args.fmu_dir)
     n_bad = len(study.failed)
     print(f"{sc.name}: {len(study.results) - n_bad} of {len(study.results)} cases done in {study.wall:.1f} s; "
           f"report: {out / 'report.md'}")
@@ -87,7 +89,8 @@ def _validate(args) -> int:
     from .study import run_validation
 
     out = Path(args.out) if args.out else Path("results") / "validation"
-    res = run_validation(out, engine=args.engine, progress=not args.quiet, cosim=not args.no_cosim)
+    res = run_validation(out, engine=args.engine, progress=not args.quiet, cosim=not args.no_cosim,
+                         fmu_root=args.fmu_dir)
     n_fail = sum(1 for c in res["criteria"] if c["status"] == "fail")
     n_pass = sum(1 for c in res["criteria"] if c["status"] == "pass")
     n_skip = sum(1 for c in res["criteria"] if c["status"] == "not run")
@@ -147,6 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--check", action="store_true", help="validate the file and list its cases, run nothing")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.add_argument("--fmu-dir", metavar="DIR", help="folder of the FMUs, built there when missing or stale (default build/fmus; other element "
+                   "counts in <DIR>/<pipe>x<collar>)")
     r.set_defaults(func=_run)
 
     v = sub.add_parser("validate", help="run the validation set and write one pass/fail report",
@@ -159,6 +164,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="engine of the Fig. 6 runs (default fmu; core skips the FMU criteria)")
     v.add_argument("--no-cosim", action="store_true", help="skip the co-simulation convergence study")
     v.add_argument("--quiet", action="store_true", help="no progress bars")
+    v.add_argument("--fmu-dir", metavar="DIR", help="folder of the FMUs, built there when missing or stale (default build/fmus; other element "
+                   "counts in <DIR>/<pipe>x<collar>)")
     v.set_defaults(func=_validate)
 
     b = sub.add_parser("build", help="build the FMUs (DrillString, DrillStringLumped, TopDrive)",
@@ -170,6 +177,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="build only these FMUs")
     b.add_argument("--check", action="store_true", help="validate the built FMUs with fmpy")
     b.set_defaults(func=_build)
+    try:  # drillstring sweep (stability maps, hysteresis) lives with the sweep module
+        from .sweep import add_parser as add_sweep
+    except ImportError:  # pragma: no cover - optional
+        add_sweep = None
+    if add_sweep is not None:
+        add_sweep(sub)
     return p
 
 

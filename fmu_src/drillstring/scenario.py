@@ -480,7 +480,9 @@ class _Validator:
             if k not in schema:
                 close = difflib.get_close_matches(k, list(schema), n=1)
                 hint = f"; did you mean '{close[0]}'?" if close else f"; known keys: {', '.join(sorted(schema))}"
-                if k in ("sweep", "case", "scenario") and prefix:
+                if k in ("map", "hysteresis") and not prefix:
+                    hint = f"; [{k}] belongs to sweep files: run them with 'drillstring sweep FILE'"
+                elif k in ("sweep", "case", "scenario") and prefix:
                     hint = f"; [{k}] is a top-level table"
                 elif prefix == "scenario" and k in CASE_SCHEMA:
                     hint = (f"; '{k}' is a case key: write it above the first [table] header (TOML puts a key "
