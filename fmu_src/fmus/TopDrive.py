@@ -27,12 +27,10 @@ class TopDrive(Fmi2Slave):
         self.input("speed_setpoint", 0.0, "quill speed set-point of the speed controller", unit="rad/s")
         self.input("load_torque", 0.0, "torque the string loads the quill with; connect to "
                    "DrillString.surface_torque", unit="N.m")
-        v = self.value
-        self.output("rotary_speed", v(lambda s: s.rotary_speed), "quill angular speed; connect to "
-                    "DrillString.rotary_speed", unit="rad/s")
-        self.output("motor_torque", v(lambda s: s.motor_torque), "drive torque at the quill (after the lag)",
-                    unit="N.m")
-        self.output("setpoint_error", v(lambda s: s.setpoint_error),
+        self.output("rotary_speed", "rotary_speed", "quill angular speed; connect to DrillString.rotary_speed",
+                    unit="rad/s")
+        self.output("motor_torque", "motor_torque", "drive torque at the quill (after the lag)", unit="N.m")
+        self.output("setpoint_error", "setpoint_error",
                     "speed error set-point minus quill speed seen by the controller at the end of the last step",
                     unit="rad/s")
         self.parameter("inertia", d.inertia, "top-drive inertia at the quill", unit="kg.m2", min=0.0)

@@ -15,6 +15,7 @@ never share module names in one interpreter.
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import json
 import math
@@ -23,6 +24,8 @@ import re
 import struct
 import sys
 import time
+from functools import partial
+from operator import attrgetter
 from pathlib import Path
 
 from pythonfmu import Fmi2Slave as _PythonFmuSlave
@@ -166,6 +169,40 @@ class BooleanVar(Boolean):
 # the shared slave base
 # --------------------------------------------------------------------------------------------------
 
+class Inputs:
+    """Input values by name.  Once the shared I/O buffer exists (see CoreSlave._attach_io) they live in
+    it: the FMU's loader writes finite input values there directly, without calling into Python."""
+
+    def __init__(self):
+        self._vals, self._index, self._io = {}, {}, None
+
+    def declare(self, name, vr, start):
+        self._vals[name] = start
+        self._index[name] = vr
+
+    def attach(self, io):
+        for name, vr in self._index.items():
+            io[vr] = self._vals[name]
+        self._io = io
+
+    def __getitem__(self, name):
+        io = self._io
+        return self._vals[name] if io is None else io[self._index[name]]
+
+    def __setitem__(self, name, value):
+        self._vals[name] = value
+        if self._io is not None:
+            self._io[self._index[name]] = value
+
+    def as_dict(self):
+        return {name: self[name] for name in self._index}
+
+
+# kinds of value references in the shared I/O buffer (read by fmu_src/fmus/shim/python_loader.c)
+IO_SLOW, IO_REAL_OUTPUT, IO_INTEGER_OUTPUT, IO_REAL_INPUT = 0, 1, 2, 3
+IO_CATEGORY = "dsfmu-fastpath"
+
+
 class CoreSlave(_PythonFmuSlave):
     """Base of the three slaves.
 
@@ -187,14 +224,22 @@ class CoreSlave(_PythonFmuSlave):
         super().__init__(**kwargs)
         self.options = read_build_options(self.resources)
         self.p = {}           # parameter values by name
-        self.u = {}           # input values by name
+        self.u = Inputs()     # input values by name
         self._types = {}      # value reference -> python type accepted (float/int/bool)
         self._getter = {}     # value reference -> callable
         self.stepper = None
         self.initialized = False
         self._failed = None   # reason the instance cannot step (bad parameters), or None
         self._steps_per = {}  # communication step size -> number of internal steps
-        self._out_cache = {}
+        self._bind = {}       # output value reference -> how to read it from the stepper (see output)
+        self._zero = {}       # output value reference -> getter used while there is no stepper
+        self._nodes = None    # node speed vector of the current step (read once per step)
+        self._reals = set()   # value references of Real variables
+        self._inputs = {}     # input value reference -> name
+        self._io = None       # shared I/O buffer (ctypes double array, one slot per value reference)
+        self._io_kind = None  # IO_* kind per value reference, plus one flag slot set by the loader
+        self._eager = []      # (value reference, getter) of outputs written to the buffer after every step
+        self._node_slice = None
 
     # ---- declarations -------------------------------------------------------------------------
 
@@ -203,6 +248,10 @@ class CoreSlave(_PythonFmuSlave):
         self.register_variable(var)
         self._types[var.value_reference] = kind
         self._getter[var.value_reference] = getter
+        if kind is float:
+            self._reals.add(var.value_reference)
+        if var.causality == Fmi2Causality.input:
+            self._inputs[var.value_reference] = var.name
         return var
 
     def parameter(self, name, start, description, unit=None, min=None, max=None, kind=float):
@@ -216,19 +265,105 @@ class CoreSlave(_PythonFmuSlave):
         return self._register(var, kind, lambda: self.p[name], lambda v: self._set_parameter(name, v, kind))
 
     def input(self, name, start, description, unit=None, min=None, max=None):
-        self.u[name] = start
         var = RealVar(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
                       description=description, unit=unit, min=min, max=max)
-        return self._register(var, float, lambda: self.u[name], lambda v: self._set_input(name, v))
+        var = self._register(var, float, lambda: self.u[name], lambda v: self._set_input(name, v))
+        self.u.declare(name, var.value_reference, start)
+        return var
 
-    def output(self, name, getter, description, unit=None, kind=float, min=None, max=None):
+    def output(self, name, read, description, unit=None, kind=float, min=None, max=None):
+        """An output read from the core's Stepper after every step.
+
+        read: the name of a Stepper attribute (e.g. "bit_speed"), ("node", i) for the speed of node i,
+        or a callable stepper -> value.  Getters are bound to the stepper when it is built, so that a
+        get costs one attribute read.
+        """
         if kind is int:
             var = IntegerVar(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
                              description=description, min=min, max=max)
         else:
             var = RealVar(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
                           description=description, unit=unit, min=min, max=max)
-        return self._register(var, kind, getter, None)
+        zero = (lambda: 0) if kind is int else (lambda: 0.0)
+        var = self._register(var, kind, zero, None)
+        self._bind[var.value_reference] = read
+        self._zero[var.value_reference] = zero
+        return var
+
+    def _bind_outputs(self):
+        st = self.stepper
+        self._eager = []
+        nodes = []
+        for vr, read in self._bind.items():
+            if st is None:
+                g = self._zero[vr]
+            elif isinstance(read, str):
+                prop = getattr(type(st), read, None)
+                g = partial(prop.fget, st) if isinstance(prop, property) else partial(attrgetter(read), st)
+            elif isinstance(read, tuple) and read[0] == "node":
+                g = partial(self._node, read[1])
+            else:
+                g = partial(read, st)
+            self._getter[vr] = g
+            self.vars[vr].getter = g
+            if isinstance(read, str):
+                self._eager.append((vr, g))
+            elif isinstance(read, tuple):
+                nodes.append(vr)
+        self._nodes = None
+        if nodes and nodes == list(range(nodes[0], nodes[0] + len(nodes))):
+            self._node_slice = slice(nodes[0], nodes[0] + len(nodes))
+        self._publish()
+
+    # ---- the loader's fast lane ---------------------------------------------------------------
+    #
+    # pythonfmu turns every fmi2SetReal/GetReal/DoStep into Python list building and a method call
+    # (several microseconds each).  Our loader (shim/python_loader.c) short-cuts the per-step trio:
+    # the slave shares one buffer of doubles indexed by value reference; the loader writes finite
+    # inputs into it and reads the outputs from it in C, and calls do_step directly.  After every
+    # state change the slave writes the outputs it can read cheaply into the buffer (_publish);
+    # everything else (parameters, bad values, energy_dissipated, ...) goes the normal pythonfmu way.
+
+    def _attach_io(self):
+        if self._io is not None:
+            return
+        n = len(self.vars)
+        self._io = (ctypes.c_double * n)()
+        self._io_kind = (ctypes.c_int8 * (n + 1))()  # last slot: set to 1 by the loader when it uses the lane
+        for vr in self._inputs:
+            self._io_kind[vr] = IO_REAL_INPUT
+        self.u.attach(self._io)
+        self._io_view = __import__("numpy").frombuffer(self._io, dtype=float)
+        self._bind_outputs()
+        for vr, _ in self._eager:
+            self._io_kind[vr] = IO_INTEGER_OUTPUT if self._types[vr] is int else IO_REAL_OUTPUT
+        if self._node_slice is not None:
+            for vr in range(self._node_slice.start, self._node_slice.stop):
+                self._io_kind[vr] = IO_REAL_OUTPUT
+        self._fast_step = self.do_step  # kept alive as long as the instance: the loader calls it
+        self.log(f"{ctypes.addressof(self._io):x} {ctypes.addressof(self._io_kind):x} {n:d} "
+                 f"{id(self._fast_step):x}", Fmi2Status.ok, IO_CATEGORY)
+
+    def _publish(self):
+        """Write the cheap outputs into the shared buffer (only when the loader reads them there)."""
+        kind = self._io_kind
+        if kind is None or not kind[len(self.vars)]:
+            return
+        io = self._io
+        for vr, g in self._eager:
+            io[vr] = g()
+        if self._node_slice is not None:
+            st = self.stepper
+            self._io_view[self._node_slice] = 0.0 if st is None else self._node_values()
+
+    def _node_values(self):
+        v = self._nodes
+        if v is None:
+            v = self._nodes = self.stepper.node_speeds
+        return v
+
+    def _node(self, i):
+        return self._node_values()[i]
 
     def constant(self, name, value, description):
         var = IntegerVar(name, causality=Fmi2Causality.local, variability=Fmi2Variability.constant,
@@ -268,18 +403,35 @@ class CoreSlave(_PythonFmuSlave):
     # fast paths of pythonfmu's get/set (called by the binary once per FMI call)
     def get_real(self, vrs):
         g = self._getter
-        return [float(g[vr]()) for vr in vrs]
+        if self._reals.issuperset(vrs):
+            return [g[vr]() for vr in vrs]
+        bad = [vr for vr in vrs if vr not in self._reals]
+        self.error(f"value reference(s) {bad} are not Real variables of {self.modelName}")
+        return [g[vr]() if vr in self._reals else 0.0 for vr in vrs]  # pythonfmu reads len(vrs) values
 
     def get_integer(self, vrs):
-        g = self._getter
-        return [int(g[vr]()) for vr in vrs]
+        g, t = self._getter, self._types
+        out = []
+        for vr in vrs:
+            if t.get(vr) is int:
+                out.append(int(g[vr]()))
+            else:
+                self.error(f"value reference {vr} is not an Integer variable of {self.modelName}")
+                out.append(0)
+        return out
 
     def set_real(self, vrs, values):
+        inputs, u = self._inputs, self.u
         for vr, v in zip(vrs, values):
-            if self._types.get(vr) is not float:
-                self.error(f"value reference {vr} is not a Real variable of {self.modelName}")
-                continue
-            self.vars[vr].setter(v)
+            name = inputs.get(vr)
+            if name is not None and v - v == 0.0:  # finite input: the per-step fast path
+                u[name] = v
+            elif name is not None:
+                self._set_input(name, v)
+            elif self._types.get(vr) is not float or self.vars[vr].setter is None:
+                self.error(f"value reference {vr} is not a settable Real variable of {self.modelName}")
+            else:
+                self.vars[vr].setter(v)
 
     def set_integer(self, vrs, values):
         for vr, v in zip(vrs, values):
@@ -324,11 +476,12 @@ class CoreSlave(_PythonFmuSlave):
             self._failed = repr(e)
             self.error(f"cannot assemble the model: {e!r}")
         self._steps_per.clear()
-        self._out_cache.clear()
+        self._bind_outputs()
 
     def exit_initialization_mode(self):
         self.initialized = True
         self._build()
+        self._attach_io()
 
     def _n_steps(self, step_size):
         n = self._steps_per.get(step_size)
@@ -345,17 +498,12 @@ class CoreSlave(_PythonFmuSlave):
 
     def do_step(self, current_time, step_size):
         st = self.stepper
-        if st is None:
-            self.error(self._failed and f"the model could not be assembled: {self._failed}"
-                       or "fmi2DoStep before fmi2ExitInitializationMode")
-            return False
-        n = self._n_steps(step_size)
-        if n is None:
-            return False
-        if abs(current_time - st.time) > 1e-9 * max(1.0, abs(current_time)) + 1e-6 * st.h:
-            self.error(f"currentCommunicationPoint = {current_time!r} s does not match the FMU time "
-                       f"{st.time!r} s (restore a saved FMU state to go back in time)")
-            return False
+        n = self._steps_per.get(step_size)
+        if n is None or st is None or abs(current_time - st.time) > 1e-9 * (1.0 + abs(current_time)):
+            n = self._check_step(current_time, step_size)
+            if n is None:
+                return False
+            st = self.stepper
         try:
             self.advance(st, n, self.u)
         except ParameterError as e:
@@ -364,31 +512,26 @@ class CoreSlave(_PythonFmuSlave):
         except Exception as e:
             self.error(f"step failed: {e!r}")
             return False
-        self._out_cache.clear()
+        self._nodes = None
+        if self._io_kind is not None and self._io_kind[len(self.vars)]:
+            self._publish()
         return True
 
-    def cached(self, key, compute):
-        """Output read once per communication step (e.g. the node speed vector)."""
-        v = self._out_cache.get(key)
-        if v is None:
-            v = self._out_cache[key] = compute()
-        return v
-
-    def node_getter(self, i):
-        """Getter for node_speed[i + 1]; the speed vector is read from the core once per step."""
-        def get():
-            st = self.stepper
-            if st is None:
-                return 0.0
-            return self.cached("node_speeds", lambda: st.node_speeds)[i]
-        return get
-
-    def value(self, read):
-        """Getter for a core output; 0 before the model is assembled."""
-        def get():
-            st = self.stepper
-            return 0.0 if st is None else read(st)
-        return get
+    def _check_step(self, current_time, step_size):
+        """The slow path of do_step: the reasons a step cannot be taken, or its number of internal steps."""
+        st = self.stepper
+        if st is None:
+            self.error(self._failed and f"the model could not be assembled: {self._failed}"
+                       or "fmi2DoStep before fmi2ExitInitializationMode")
+            return None
+        n = self._n_steps(step_size)
+        if n is None:
+            return None
+        if abs(current_time - st.time) > 1e-9 * max(1.0, abs(current_time)) + 1e-6 * st.h:
+            self.error(f"currentCommunicationPoint = {current_time!r} s does not match the FMU time "
+                       f"{st.time!r} s (restore a saved FMU state to go back in time)")
+            return None
+        return n
 
     # ---- FMU state ----------------------------------------------------------------------------
 
@@ -397,7 +540,7 @@ class CoreSlave(_PythonFmuSlave):
         return {
             "model": self.modelName,
             "p": dict(self.p),
-            "u": dict(self.u),
+            "u": self.u.as_dict(),
             "initialized": self.initialized,
             "core": None if st is None else st.get_state().copy(),
         }
@@ -408,12 +551,14 @@ class CoreSlave(_PythonFmuSlave):
             self.error(f"FMU state rejected: {reason or 'not a state of ' + str(self.modelName)}")
             return
         self.p = dict(state["p"])
-        self.u = dict(state["u"])
+        for name, value in state["u"].items():
+            self.u[name] = value
         self.initialized = state["initialized"]
         core = state["core"]
         if core is None:
             self.stepper = None
             self._failed = None
+            self._bind_outputs()
             return
         self._build()
         if self.stepper is not None:
@@ -421,7 +566,8 @@ class CoreSlave(_PythonFmuSlave):
                 self.stepper.set_state(core)
             except Exception as e:
                 self.error(f"FMU state rejected by the core: {e!r}")
-        self._out_cache.clear()
+        self._nodes = None
+        self._publish()
 
     @staticmethod
     def _fmu_state_to_bytes(state):
@@ -535,19 +681,21 @@ def bit_friction(p):
 
 def declare_string_outputs(slave, n_nodes):
     """The outputs DrillString and DrillStringLumped share (same names, same meaning)."""
-    v = slave.value
-    slave.output("bit_speed", v(lambda s: s.bit_speed), "angular speed of the bit", unit="rad/s")
-    slave.output("bit_torque", v(lambda s: s.bit_torque),
+    slave.output("bit_speed", "bit_speed", "angular speed of the bit", unit="rad/s")
+    slave.output("bit_torque", "bit_torque",
                  "torque on bit (> 0 resists forward rotation), average over the last internal step", unit="N.m")
-    slave.output("surface_torque", v(lambda s: s.surface_torque),
+    slave.output("surface_torque", "surface_torque",
                  "torque the string applies to the top drive (> 0 in normal drilling), average over the "
                  "last internal step; connect to TopDrive.load_torque", unit="N.m")
-    slave.output("twist", v(lambda s: s.twist), "twist of the string: top angle minus bit angle", unit="rad")
-    slave.output("bit_mode", lambda: 0 if slave.stepper is None else slave.stepper.bit_mode,
-                 "bit mode: -1 backward slip, 0 stuck, 1 forward slip", kind=int, min=-1, max=1)
-    slave.output("energy_dissipated", v(lambda s: s.energy["dissipated"]),
+    slave.output("twist", "twist", "twist of the string: top angle minus bit angle", unit="rad")
+    slave.output("bit_mode", "bit_mode", "bit mode: -1 backward slip, 0 stuck, 1 forward slip", kind=int,
+                 min=-1, max=1)
+    slave.output("energy_dissipated", _dissipated,
                  "energy dissipated since the start by viscous damping and bit-rock friction", unit="J")
     for i in range(n_nodes):
         where = "top (rotary table)" if i == 0 else "bit" if i == n_nodes - 1 else f"node {i} from the top"
-        slave.output(f"node_speed[{i + 1}]", slave.node_getter(i), f"angular speed at the {where}",
-                     unit="rad/s")
+        slave.output(f"node_speed[{i + 1}]", ("node", i), f"angular speed at the {where}", unit="rad/s")
+
+
+def _dissipated(stepper):
+    return stepper.energy["dissipated"]

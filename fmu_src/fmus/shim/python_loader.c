@@ -32,6 +32,14 @@
  * raising (a Python exception would make pythonfmu return fmi2Fatal); the loader sees the logged
  * status and returns fmi2Error for that call, so the host can reset or free the instance.
  *
+ * Fast lane (the per-step trio fmi2SetReal / fmi2DoStep / fmi2GetReal): pythonfmu builds Python lists
+ * and calls a Python method for each of them.  After fmi2ExitInitializationMode our slaves announce,
+ * through a log message of category "dsfmu-fastpath", a buffer of doubles indexed by value reference,
+ * a kind per value reference and their do_step; the loader then writes finite inputs into the buffer,
+ * reads the outputs the slave keeps there, and calls do_step directly.  Anything else (parameters,
+ * non-finite values, other outputs, failed steps: their log is flushed through pythonfmu) takes the
+ * normal path.  fmi2Reset and fmi2FreeInstance drop the lane before the Python instance goes away.
+ *
  * Logging: pythonfmu drops every message while debug logging is off, errors included.  The loader
  * runs pythonfmu with logging always on and filters itself: messages with status fmi2Warning or worse
  * always reach the host's logger (as the FMI standard expects for errors); the others only when the
@@ -40,6 +48,8 @@
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <pthread.h>
+#include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -55,7 +65,24 @@ typedef struct {
     fmi2Boolean logging; /* the host's debug-logging switch */
     size_t ncat;         /* the host's categories (0: all) */
     char **cat;
+    /* fast lane (see above); io == NULL: not announced */
+    double *io;
+    signed char *kind; /* IO_* per value reference; kind[nio] is the "lane in use" flag */
+    size_t nio;
+    void *step;        /* the slave's bound do_step (a PyObject*, owned by the slave) */
+    double last_ok;    /* end of the last successful step (fmi2LastSuccessfulTime) */
 } Wrap;
+
+enum { IO_SLOW = 0, IO_REAL_OUTPUT = 1, IO_INTEGER_OUTPUT = 2, IO_REAL_INPUT = 3 };
+static const char *IO_CATEGORY = "dsfmu-fastpath";
+
+/* the few Python C-API entry points the fast lane needs (looked up once libpython is there) */
+static int (*py_gil_ensure)(void);
+static void (*py_gil_release)(int);
+static void *(*py_call_function)(void *, const char *, ...);
+static void (*py_decref)(void *);
+static void (*py_err_clear)(void);
+static void *py_true;
 
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static void *core;
@@ -181,6 +208,12 @@ static int ensure_core(const char *resources, const fmi2CallbackFunctions *cb, f
     }
     FMI_FUNCTIONS(RESOLVE)
     p_finalize = (void (*)(void))dlsym(h, "finalizePythonInterpreter");
+    py_gil_ensure = (int (*)(void))dlsym(RTLD_DEFAULT, "PyGILState_Ensure");
+    py_gil_release = (void (*)(int))dlsym(RTLD_DEFAULT, "PyGILState_Release");
+    py_call_function = (void *(*)(void *, const char *, ...))dlsym(RTLD_DEFAULT, "PyObject_CallFunction");
+    py_decref = (void (*)(void *))dlsym(RTLD_DEFAULT, "Py_DecRef");
+    py_err_clear = (void (*)(void))dlsym(RTLD_DEFAULT, "PyErr_Clear");
+    py_true = dlsym(RTLD_DEFAULT, "_Py_TrueStruct");
     core = h;
     return 0;
 }
@@ -189,6 +222,19 @@ static void relay_logger(fmi2ComponentEnvironment env, fmi2String inst, fmi2Stat
                          fmi2String message, ...)
 {
     Wrap *w = (Wrap *)env;
+    if (cat && strcmp(cat, IO_CATEGORY) == 0) { /* the slave announces its fast lane */
+        unsigned long long io = 0, kind = 0, step = 0;
+        size_t n = 0;
+        if (sscanf(message, "%llx %llx %zu %llx", &io, &kind, &n, &step) == 4 && io && kind && step &&
+            py_gil_ensure && py_gil_release && py_call_function && py_decref && py_err_clear && py_true) {
+            w->io = (double *)(uintptr_t)io;
+            w->kind = (signed char *)(uintptr_t)kind;
+            w->nio = n;
+            w->step = (void *)(uintptr_t)step;
+            w->kind[n] = 1; /* tell the slave to keep the buffer's outputs current */
+        }
+        return;
+    }
     if (s > w->worst) w->worst = s;
     int wanted = s >= fmi2Warning;
     if (!wanted && w->logging) {
@@ -267,6 +313,8 @@ void fmi2FreeInstance(fmi2Component c)
 {
     Wrap *w = (Wrap *)c;
     if (!w) return;
+    w->io = NULL;
+    w->step = NULL;
     p_fmi2FreeInstance(w->inner);
     clear_categories(w);
     free(w);
@@ -296,12 +344,52 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fm
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) { FORWARD(p_fmi2EnterInitializationMode(W->inner)); }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { FORWARD(p_fmi2ExitInitializationMode(W->inner)); }
 fmi2Status fmi2Terminate(fmi2Component c) { FORWARD(p_fmi2Terminate(W->inner)); }
-fmi2Status fmi2Reset(fmi2Component c) { FORWARD(p_fmi2Reset(W->inner)); }
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) { FORWARD(p_fmi2GetReal(W->inner, vr, n, v)); }
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) { FORWARD(p_fmi2GetInteger(W->inner, vr, n, v)); }
+fmi2Status fmi2Reset(fmi2Component c)
+{
+    if (!c) return fmi2Error;
+    W->io = NULL; /* pythonfmu replaces the Python instance, and with it the buffer */
+    W->step = NULL;
+    FORWARD(p_fmi2Reset(W->inner));
+}
+static int lane_has(Wrap *w, const fmi2ValueReference vr[], size_t n, int kind)
+{
+    if (!w->io || n == 0 || !vr) return 0;
+    for (size_t i = 0; i < n; i++)
+        if (vr[i] >= w->nio || w->kind[vr[i]] != kind) return 0;
+    return 1;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[])
+{
+    if (c && lane_has(W, vr, n, IO_REAL_OUTPUT)) {
+        for (size_t i = 0; i < n; i++) v[i] = W->io[vr[i]];
+        return fmi2OK;
+    }
+    FORWARD(p_fmi2GetReal(W->inner, vr, n, v));
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[])
+{
+    if (c && lane_has(W, vr, n, IO_INTEGER_OUTPUT)) {
+        for (size_t i = 0; i < n; i++) v[i] = (fmi2Integer)W->io[vr[i]];
+        return fmi2OK;
+    }
+    FORWARD(p_fmi2GetInteger(W->inner, vr, n, v));
+}
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) { FORWARD(p_fmi2GetBoolean(W->inner, vr, n, v)); }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) { FORWARD(p_fmi2GetString(W->inner, vr, n, v)); }
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) { FORWARD(p_fmi2SetReal(W->inner, vr, n, v)); }
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[])
+{
+    if (c && lane_has(W, vr, n, IO_REAL_INPUT)) {
+        size_t i = 0;
+        while (i < n && isfinite(v[i])) i++;
+        if (i == n) { /* all finite: taken here; a bad value goes to the slave, which reports it */
+            for (i = 0; i < n; i++) W->io[vr[i]] = v[i];
+            return fmi2OK;
+        }
+    }
+    FORWARD(p_fmi2SetReal(W->inner, vr, n, v));
+}
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) { FORWARD(p_fmi2SetInteger(W->inner, vr, n, v)); }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) { FORWARD(p_fmi2SetBoolean(W->inner, vr, n, v)); }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) { FORWARD(p_fmi2SetString(W->inner, vr, n, v)); }
@@ -314,10 +402,43 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu, const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[]) { FORWARD(p_fmi2GetDirectionalDerivative(W->inner, u, nu, z, nz, dv, dz)); }
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer o[], const fmi2Real v[]) { FORWARD(p_fmi2SetRealInputDerivatives(W->inner, vr, n, o, v)); }
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer o[], fmi2Real v[]) { FORWARD(p_fmi2GetRealOutputDerivatives(W->inner, vr, n, o, v)); }
-fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet) { FORWARD(p_fmi2DoStep(W->inner, t, h, noSet)); }
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet)
+{
+    if (!c) return fmi2Error;
+    W->worst = fmi2OK;
+    if (W->io && W->step) {
+        int gil = py_gil_ensure();
+        void *r = py_call_function(W->step, "dd", t, h);
+        int ok = r == py_true;
+        if (r)
+            py_decref(r);
+        else
+            py_err_clear(); /* cannot happen: the slave's do_step catches everything */
+        py_gil_release(gil);
+        if (ok) {
+            W->last_ok = t + h;
+            return fmi2OK;
+        }
+        /* the slave logged why: let pythonfmu flush its log queue (a get of nothing does) */
+        p_fmi2GetReal(W->inner, NULL, 0, NULL);
+        if (W->worst >= fmi2Error) return W->worst == fmi2Fatal ? fmi2Fatal : fmi2Error;
+        say(&W->host, "FMU", fmi2Error, "fmi2DoStep failed without a logged reason (internal error)");
+        return fmi2Error;
+    }
+    fmi2Status s = mapped(W, p_fmi2DoStep(W->inner, t, h, noSet));
+    if (s == fmi2OK) W->last_ok = t + h;
+    return s;
+}
 fmi2Status fmi2CancelStep(fmi2Component c) { FORWARD(p_fmi2CancelStep(W->inner)); }
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v) { FORWARD(p_fmi2GetStatus(W->inner, k, v)); }
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v) { FORWARD(p_fmi2GetRealStatus(W->inner, k, v)); }
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v)
+{
+    if (c && k == fmi2LastSuccessfulTime && v) { /* kept here: fast-lane steps bypass pythonfmu */
+        *v = W->last_ok;
+        return fmi2OK;
+    }
+    FORWARD(p_fmi2GetRealStatus(W->inner, k, v));
+}
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) { FORWARD(p_fmi2GetIntegerStatus(W->inner, k, v)); }
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) { FORWARD(p_fmi2GetBooleanStatus(W->inner, k, v)); }
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v) { FORWARD(p_fmi2GetStringStatus(W->inner, k, v)); }

@@ -1,0 +1,168 @@
+#!/usr/bin/env python
+"""DrillString.fmu under fmpy versus the physics core alone, for the paper's 110 s case.
+
+    python benchmarks/fmu_overhead.py [--fmu build/fmus/DrillString.fmu]
+
+Case: rotary speed ramp 0 -> 7.33 rad/s over 10 s then constant, wob 40 kN, xi 0.03, 110 s, 64 + 32
+elements, internal step 0.5 ms.  The FMU is driven the way an importer drives it: per communication
+step one fmi2SetReal of the two inputs, one fmi2DoStep and one fmi2GetReal of five outputs, through
+fmpy's FMU2Slave function wrappers with ctypes arrays allocated once (the list-based convenience
+methods are measured too and reported as overhead_ratio_list_api).  The core run makes the same
+Stepper.advance calls and reads the same five outputs.  Each figure is the best of a few runs.
+
+Prints the measurements, then, as the last line, one JSON object with realtime_factor_1ms,
+realtime_factor_10ms (simulated seconds per wall second, FMU) and overhead_ratio (FMU wall / core
+wall, same run at 10 ms), plus the first-step latency of a freshly extracted FMU.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+T_END, OMEGA, RAMP, WOB, XI = 110.0, 7.33, 10.0, 40e3, 0.03
+OUTPUTS = ["bit_speed", "bit_torque", "surface_torque", "twist", "node_speed[50]"]
+
+
+def omega(t: float) -> float:
+    return OMEGA * min(t / RAMP, 1.0)
+
+
+def run_fmu(path: Path, dt: float, first_step: dict | None = None, api: str = "low"):
+    """One 110 s run of the FMU under fmpy.
+
+    api "low": fmpy's FMU2Slave function wrappers (fmu.fmi2SetReal, fmi2DoStep, fmi2GetReal) with
+    ctypes arrays allocated once, as a compiled importer calls the FMU; "high": the convenience
+    methods (fmu.setReal(list), doStep, getReal(list)), which convert Python lists on every call.
+    """
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2True, fmi2ValueReference
+
+    t0 = time.perf_counter()
+    md = read_model_description(str(path), validate=False)
+    unzip = extract(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="DrillString", instanceName="bench")
+    fmu.instantiate()
+    fmu.setReal([vr["xi"]], [XI])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    t_ready = time.perf_counter()
+    n = int(round(T_END / dt))
+    vin = [vr["rotary_speed"], vr["wob"]]
+    vout = [vr[name] for name in OUTPUTS]
+    start = time.perf_counter()
+    t = 0.0
+    if api == "low":
+        c = fmu.component
+        in_vr = (fmi2ValueReference * 2)(*vin)
+        in_val = (fmi2Real * 2)(0.0, WOB)
+        out_vr = (fmi2ValueReference * len(vout))(*vout)
+        out_val = (fmi2Real * len(vout))()
+        set_real, do_step, get_real = fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal
+        n_out = len(vout)
+        for k in range(n):
+            t_next = (k + 1) * dt
+            in_val[0] = omega(t_next)
+            set_real(c, in_vr, 2, in_val)
+            do_step(c, t, dt, fmi2True)
+            get_real(c, out_vr, n_out, out_val)
+            t = t_next
+            if k == 0 and first_step is not None:
+                first_step["instantiate_to_ready_s"] = t_ready - t0
+                first_step["first_step_s"] = time.perf_counter() - start
+        out = list(out_val)
+    else:
+        set_real, do_step, get_real = fmu.setReal, fmu.doStep, fmu.getReal
+        for k in range(n):
+            t_next = (k + 1) * dt
+            set_real(vin, [omega(t_next), WOB])
+            do_step(t, dt)
+            out = get_real(vout)
+            t = t_next
+    wall = time.perf_counter() - start
+    fmu.terminate()
+    fmu.freeInstance()
+    return wall, out
+
+
+def run_core(dt: float):
+    from drillstring.damping import Rayleigh
+    from drillstring.fe import fe_system
+    from drillstring.friction import BitRockFriction
+    from drillstring.geometry import paper_string
+    from drillstring.stepper import Stepper
+
+    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(XI)), BitRockFriction())
+    steps = int(round(dt / st.h))
+    st.advance(steps, 0.0, WOB)  # compile / warm the kernel outside the timing
+    st.reset()
+    n = int(round(T_END / dt))
+    advance = st.advance
+    start = time.perf_counter()
+    for k in range(n):
+        advance(steps, omega((k + 1) * dt), WOB)
+        out = [st.bit_speed, st.bit_torque, st.surface_torque, st.twist, st.node_speeds[49]]
+    return time.perf_counter() - start, out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--fmu", help="DrillString.fmu to measure (default: build one now)")
+    a = ap.parse_args(argv)
+    if a.fmu:
+        path = Path(a.fmu)
+        tmp = None
+    else:
+        sys.path.insert(0, str(ROOT))
+        import build_fmu
+
+        tmp = tempfile.TemporaryDirectory(prefix="fmu_bench_")
+        path = build_fmu.build(Path(tmp.name), only=["DrillString"])[0]
+        for k in [k for k in sys.modules if k == "drillstring" or k.startswith("drillstring.")]:
+            del sys.modules[k]  # let the FMU load its embedded core (and shipped numba cache) first
+
+    first = {}
+    fmu_10ms, out_fmu = run_fmu(path, 0.01, first)    # first: the FMU's cold start in this process
+    fmu_1ms = min(run_fmu(path, 0.001)[0] for _ in range(2))
+    fmu_10ms = min([fmu_10ms] + [run_fmu(path, 0.01)[0] for _ in range(4)])
+    fmu_10ms_high = min(run_fmu(path, 0.01, api="high")[0] for _ in range(3))
+    core_10ms, out_core = run_core(0.01)
+    core_10ms = min([core_10ms] + [run_core(0.01)[0] for _ in range(4)])
+    same = all(abs(x - y) <= 1e-12 * max(1.0, abs(y)) for x, y in zip(out_fmu, out_core))
+    steps = T_END / 0.01
+
+    print(f"DrillString.fmu (fmpy) 110 s at  1 ms: {fmu_1ms:7.3f} s wall, realtime factor {T_END / fmu_1ms:7.1f}")
+    print(f"DrillString.fmu (fmpy) 110 s at 10 ms: {fmu_10ms:7.3f} s wall, realtime factor {T_END / fmu_10ms:7.1f}")
+    print(f"  same with fmpy's list-based setReal/getReal: {fmu_10ms_high:7.3f} s wall, "
+          f"realtime factor {T_END / fmu_10ms_high:7.1f}, ratio {fmu_10ms_high / core_10ms:.3f}")
+    print(f"core Stepper alone     110 s at 10 ms: {core_10ms:7.3f} s wall, realtime factor {T_END / core_10ms:7.1f}")
+    print(f"overhead ratio (FMU / core, 10 ms): {fmu_10ms / core_10ms:.3f}; per communication step: core "
+          f"{core_10ms / steps * 1e6:.1f} us, FMU machinery {(fmu_10ms - core_10ms) / steps * 1e6:.1f} us")
+    print(f"final outputs FMU == core: {same}; bit speed at 110 s {out_fmu[0]:.6f} rad/s")
+    print(f"fresh FMU: extract+instantiate+initialise {first['instantiate_to_ready_s']:.3f} s, "
+          f"first doStep {first['first_step_s'] * 1e3:.1f} ms")
+    result = {
+        "realtime_factor_1ms": round(T_END / fmu_1ms, 1),
+        "realtime_factor_10ms": round(T_END / fmu_10ms, 1),
+        "overhead_ratio": round(fmu_10ms / core_10ms, 3),
+        "overhead_ratio_list_api": round(fmu_10ms_high / core_10ms, 3),
+        "fmu_wall_10ms_s": round(fmu_10ms, 4),
+        "core_wall_10ms_s": round(core_10ms, 4),
+        "first_step_s": round(first["first_step_s"], 4),
+        "outputs_equal_core": same,
+    }
+    if tmp is not None:
+        tmp.cleanup()
+    print(json.dumps(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
