@@ -105,3 +105,17 @@ def test_archive_layout(fmus, model):
 def test_bad_element_counts_are_refused(tmp_path):
     with pytest.raises(SystemExit, match="element counts must be >= 1"):
         build_fmu.build(tmp_path, pipe_elements=0, collar_elements=32)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_every_variable_is_documented_with_its_unit(fmus, model):
+    doc = (build_fmu.ROOT / "docs" / "fmu.md").read_text()
+    section = doc.split(f"### {model}.fmu", 1)[1].split("\n### ", 1)[0]
+    rows = {line.split("|")[1].strip().strip("`"): line.split("|")[3].strip()
+            for line in section.splitlines() if line.startswith("| `")}
+    for sv in model_description(fmus[model]).find("ModelVariables"):
+        name = sv.get("name")
+        if name.startswith("node_speed["):
+            continue
+        assert name in rows, f"{name} missing from docs/fmu.md"
+        assert rows[name] == (sv[0].get("unit") or "-"), name

@@ -640,9 +640,9 @@ def declare_string_parameters(slave, geometry, friction):
     """Parameters of every section's geometry and material, and of the bit-rock friction."""
     for (prefix, what), section in zip(SECTIONS, geometry.sections):
         for suffix, attr, unit, text in SECTION_FIELDS:
-            lo = 0.0 if suffix == "inner_diameter" else None
+            # FMI min is inclusive: 0 is a bound the core tightens (> 0 except the inner diameter)
             slave.parameter(f"{prefix}_{suffix}", float(getattr(section, attr)), text.format(what=what),
-                            unit=unit, min=lo)
+                            unit=unit, min=0.0)
     slave.parameter("mu_static", friction.mu_static, "static friction coefficient mu_s of the bit-rock contact",
                     unit="1", min=0.0)
     slave.parameter("mu_kinetic", friction.mu_kinetic,
