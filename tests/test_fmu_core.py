@@ -127,3 +127,22 @@ def test_lumped_fmu_matches_the_rk45_reference(fmus):
     assert a["stick_slip"] and b["stick_slip"]
     for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction"):
         assert a[key] == pytest.approx(b[key], rel=0.01), key
+
+
+def test_mixed_gets_inputs_and_status_agree_with_single_reads(fmus):
+    """Gets that mix outputs the loader serves from the shared buffer with ones it forwards
+    (energy_dissipated, parameters, inputs) return the same values as single reads."""
+    f = Fmu(fmus["DrillString"])
+    assert f.initialize() == 0
+    assert f.set(rotary_speed=4.0, wob=35e3) == 0
+    for _ in range(150):
+        assert f.step(0.01) == 0
+    names = ["bit_speed", "energy_dissipated", "node_speed[97]", "xi", "wob", "twist", "rotary_speed"]
+    together = f.get_many(names)
+    single = [f.get(n) for n in names]
+    assert list(together) == single
+    assert single[2] == single[0]                      # the last node is the bit
+    assert single[4] == 35e3 and single[6] == 4.0 and single[3] == 0.03
+    assert single[1] > 0
+    assert f.slave.getRealStatus(2) == pytest.approx(1.5)  # fmi2LastSuccessfulTime
+    f.free()
