@@ -36,7 +36,7 @@ def tiny_doc(speeds=(2.0, 7.33), wobs=(10000.0, 40000.0), **over):
            "geometry": {"pipe_elements": 16, "collar_elements": 8},
            "damping": {"xi": 0.03}, "friction": {"friction_speed": "angular"},
            "rotary_speed": {"ramp_time": 0.0}, "wob": {"value": 40000.0},
-           "analysis": dict(WINDOWS),
+           "analysis": dict(WINDOWS), "map": {"paper_runs": False},
            "sweep": {"rotary_speed": {"value": list(speeds)}, "wob": {"value": list(wobs)}}}
     for k, v in over.items():
         doc[k] = v
@@ -205,9 +205,11 @@ def _direct(omega, wob, friction_speed="angular"):
 
 def test_stability_map_reproduces_direct_runs(client2, tmp_path):
     speeds, wobs = (2.0, 12.0), (1e4, 4e4)
-    doc = tiny_doc(speeds=speeds, wobs=wobs)
+    doc = tiny_doc(speeds=speeds, wobs=wobs, map={"paper_runs": True})
     doc["sweep"]["friction"] = {"friction_speed": ["angular", "slip_rate"]}
-    res = S.run_sweep(S.sweep_from_dict(doc), tmp_path, client=client2, progress=False)
+    sw = S.sweep_from_dict(doc)
+    assert sum(r.kind == "paper" for r in sw.runs) == 8 * 2     # the paper's 8 points, both readings
+    res = S.run_sweep(sw, tmp_path, client=client2, progress=False)
     grids = S.stability_grid(res.rows, metric="stuck_fraction")
     ssi = S.stability_grid(res.rows, metric="ssi")
     assert set(grids) == {"friction.friction_speed=angular", "friction.friction_speed=slip_rate"}
@@ -222,6 +224,10 @@ def test_stability_map_reproduces_direct_runs(client2, tmp_path):
                 assert ssi[f"friction.friction_speed={fs}"][2][j, i] == pytest.approx(ref["ssi"], rel=1e-12)
                 verdicts.append(ref["stick_slip"])
     assert any(verdicts) and not all(verdicts)       # the grid crosses the stick-slip boundary
+    exact = S.paper_case_rows(res.rows)["friction.friction_speed=slip_rate"]
+    assert len(exact) == 8
+    for w, W in [(2.09, 4e4), (6.3, 1e4)]:
+        assert exact[(w, W)]["stuck_fraction"] == pytest.approx(_direct(w, W, "slip_rate")["stuck_fraction"], abs=1e-12)
     png = tmp_path / "stability_map.png"
     assert png.exists() and png.stat().st_size > 10_000
     text = (tmp_path / "summary.md").read_text()

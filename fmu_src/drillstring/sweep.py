@@ -11,6 +11,8 @@ only this module reads (they are taken out before the scenario is validated):
                      stuck, the default), "stuck_fraction_steady" or "ssi" (stick-slip severity)
       mark_paper     mark the paper's case points (rotary speed 2.09/5.24/7.33/11.52 rad/s at 40 kN,
                      WOB 10/30/40/50 kN at 6.3 rad/s) [true]
+      paper_runs     also run the base case at exactly those points (kind "paper", for every
+                     combination of the other swept values) when the map is rotary speed x WOB [true]
 
     [hysteresis]     up- and down-sweep in rotary speed, each run starting from the previous run's
                      final state (``Stepper.get_state``/``set_state``)
@@ -78,6 +80,7 @@ class MapOptions:
     y: str = "wob.value"
     metric: str = "stuck_fraction"
     mark_paper: bool = True
+    paper_runs: bool = True
 
 
 @dataclass(frozen=True)
@@ -94,7 +97,7 @@ class RunSpec:
 
     run_id: str
     case: object                  # drillstring.scenario.Case
-    kind: str = "map"             # "map" or "hysteresis"
+    kind: str = "map"             # "map", "paper" (a paper case point) or "hysteresis"
     chain: str = ""               # chain label (the non-speed swept values) + direction
     direction: str = ""           # "up" / "down"
     step: int = 0                 # position in the chain
@@ -175,6 +178,10 @@ def sweep_from_dict(doc: dict, path="<sweep>", engine: str | None = None) -> Swe
     runs = []
     if not hopt.enabled or hopt.map:
         runs += [RunSpec(run_id(c), c) for c in scenario.cases]
+        if mopt.paper_runs and {mopt.x, mopt.y} == {"rotary_speed.value", "wob.value"} \
+                and {"rotary_speed.value", "wob.value"} <= swept:
+            have = {r.run_id for r in runs}
+            runs += [r for r in _paper_runs(doc, path, engine) if r.run_id not in have]
     if hopt.enabled:
         runs += _chains(scenario.cases, hopt)
     ids = [r.run_id for r in runs]
@@ -182,6 +189,25 @@ def sweep_from_dict(doc: dict, path="<sweep>", engine: str | None = None) -> Swe
         dup = next(i for i in ids if ids.count(i) > 1)
         fail("sweep", dup, "two runs have identical parameters", "conflict")
     return Sweep(scenario, runs, mopt, hopt)
+
+
+def _paper_runs(doc, path, engine) -> list:
+    """The base case at the paper's case points (rotary speed x WOB replaced in the sweep)."""
+    from .scenario import scenario_from_dict
+
+    out = []
+    for w, W in [(w, 40e3) for w in PAPER_ROTARY_SPEED_CASES] + [(6.3, W) for W in PAPER_WOB_CASES]:
+        d = copy.deepcopy(doc)
+        sw = d["sweep"]
+        for key, v in (("rotary_speed.value", w), ("wob.value", W)):
+            a, b = key.split(".")
+            if a in sw and isinstance(sw[a], dict):
+                sw[a][b] = [v]
+            else:
+                sw[key] = [v]
+        for c in scenario_from_dict(d, path, engine=engine).cases:
+            out.append(RunSpec(run_id(c), c, kind="paper"))
+    return out
 
 
 def _options(cls, table, name, fail):
@@ -559,7 +585,7 @@ def start_client(scheduler: str | None = None, workers: int | None = None, proce
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
-                           silence_logs=40)
+                           silence_logs=50)
     return Client(cluster), cluster
 
 
@@ -723,6 +749,21 @@ def stability_grid(rows, x: str = "rotary_speed.value", y: str = "wob.value", me
     return out
 
 
+def paper_case_rows(rows, x: str = "rotary_speed.value", y: str = "wob.value") -> dict:
+    """{panel: {(rotary speed, wob): row}} of the runs exactly at the paper's case points (kind
+    "paper", or a map run that falls on one)."""
+    targets = [(w, 40e3) for w in PAPER_ROTARY_SPEED_CASES] + [(6.3, W) for W in PAPER_WOB_CASES]
+    out: dict = {}
+    for r in rows:
+        if r["kind"] not in ("map", "paper"):
+            continue
+        w, W = axis_value(r, "rotary_speed.value"), axis_value(r, "wob.value")
+        for tw, tW in targets:
+            if w is not None and W is not None and abs(w - tw) < 1e-9 and abs(W - tW) < 1e-6:
+                out.setdefault(panel_key(r, x, y), {})[(tw, tW)] = r
+    return out
+
+
 def hysteresis_curves(rows) -> dict:
     """{chain label: {"up": [rows by speed], "down": [...]}} of the chained runs."""
     out: dict = {}
@@ -774,3 +815,23 @@ def sweep_command(args) -> int:
     for f in res.files:
         print(f"  {f}")
     return 0 if ok == len(sw.runs) else 1
+
+
+def main(argv=None) -> int:
+    """``python -m drillstring.sweep SCENARIO ...``: the same command as ``drillstring sweep``."""
+    import argparse
+    import sys
+
+    p = argparse.ArgumentParser(prog="python -m drillstring.sweep")
+    sub = p.add_subparsers(dest="command")
+    add_parser(sub)
+    args = p.parse_args(["sweep", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return args.func(args)
+    except ParameterError as e:
+        print(f"drillstring sweep: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

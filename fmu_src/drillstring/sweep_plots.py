@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .sweep import (PAPER_ROTARY_SPEED_CASES, PAPER_WOB_CASES, hysteresis_band, hysteresis_curves,
-                    stability_grid)
+                    paper_case_rows, stability_grid)
 
 AXIS_LABELS = {"rotary_speed.value": ("rotary speed [rad/s]", 1.0), "wob.value": ("WOB [kN]", 1e-3),
                "damping.xi": ("damping ratio xi [-]", 1.0)}
@@ -54,6 +54,8 @@ def stability_map_png(rows, path, x="rotary_speed.value", y="wob.value", metric=
     if not grids:
         return None
     verdict = stability_grid(rows, x, y, "stick_slip")
+    paper = paper_case_rows(rows, x, y)
+    labels_done = False
     n = len(grids)
     ncol = min(n, 2 if n == 4 else 3)
     nrow = math.ceil(n / ncol)
@@ -80,16 +82,29 @@ def stability_map_png(rows, path, x="rotary_speed.value", y="wob.value", metric=
         if bad:
             ax.plot(*zip(*bad), "x", color="0.6", ms=5, label="failed / missing")
         if mark_paper and {x, y} == {"rotary_speed.value", "wob.value"}:
+            exact = paper.get(panel, {})
             for i, (w, W, ss) in enumerate(paper_points()):
                 px, py = (w, W) if x == "rotary_speed.value" else (W, w)
-                ax.plot(px * xs_, py * ys_, "o", ms=8, mec="cyan", mew=1.6,
-                        mfc="cyan" if ss else "none", label=("paper case (filled: stick-slip)" if i == 0 else None))
+                r = exact.get((w, W))
+                agree = None if r is None or r["status"] != "ok" else bool(r["stick_slip"]) == bool(ss)
+                edge = {None: "cyan", True: "lime", False: "red"}[agree]
+                ax.plot(px * xs_, py * ys_, "o", ms=8, mec=edge, mew=1.8, mfc="cyan" if ss else "none")
+            labels_done = True
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.set_title(panel, fontsize=9)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     handles, labels = axes.flat[0].get_legend_handles_labels()
+    if labels_done:
+        from matplotlib.lines import Line2D
+
+        handles += [Line2D([], [], ls="", marker="o", mfc="cyan", mec="cyan", label="paper: stick-slip"),
+                    Line2D([], [], ls="", marker="o", mfc="none", mec="cyan", label="paper: no stick-slip"),
+                    Line2D([], [], ls="", marker="o", mfc="none", mec="lime", mew=1.8,
+                           label="our run at the point agrees"),
+                    Line2D([], [], ls="", marker="o", mfc="none", mec="red", mew=1.8, label="our run disagrees")]
+        labels = [h.get_label() for h in handles]
     if handles:
         axes.flat[0].legend(handles, labels, fontsize=7, loc="upper right")
     if mesh is not None:
@@ -173,25 +188,41 @@ def summary_md(result, files) -> str:
     m = sw.map
     grids = stability_grid(rows, m.x, m.y, m.metric)
     verdicts = stability_grid(rows, m.x, m.y, "stick_slip")
-    ssi = stability_grid(rows, m.x, m.y, "ssi")
+    agreement = []
     if grids and {m.x, m.y} == {"rotary_speed.value", "wob.value"}:
         lines += ["## The paper's cases on the map", "",
                   f"Nearest grid point of each case inside the grid (metric `{m.metric}`; verdict = the bit sticks in the steady "
                   "window).", ""]
-        lines += ["| panel | paper case | paper: stick-slip | grid point | " + m.metric + " | SSI | our verdict |",
-                  "|---|---|---|---|---|---|---|"]
+        lines += ["| panel | paper case | paper: stick-slip | nearest grid point: " + m.metric + ", verdict | "
+                  "run at the point: stuck fraction | SSI | bit speed mean [rad/s] | verdict | agrees |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        exact = paper_case_rows(rows, m.x, m.y)
         for panel, (xs, ys, Z) in grids.items():
+            agree_n = [0, 0]
             for w, W, ss in paper_points():
                 px, py = (w, W) if m.x == "rotary_speed.value" else (W, w)
-                if not (_inside(xs, px) and _inside(ys, py)):
-                    continue
-                i, j = _nearest(xs, px), _nearest(ys, py)
-                gx, gy = (xs[i], ys[j]) if m.x == "rotary_speed.value" else (ys[j], xs[i])
-                v, s, vd = Z[j, i], ssi[panel][2][j, i], verdicts[panel][2][j, i]
-                verdict = "" if not np.isfinite(vd) else ("stick-slip" if vd > 0.5 else "no stick")
-                lines.append(f"| {panel} | {w:g} rad/s, {W / 1e3:g} kN | {'yes' if ss else 'no'} | "
-                             f"{gx:.3g} rad/s, {gy / 1e3:.3g} kN | {v:.3f} | {s:.3f} | {verdict} |")
-        lines += ["", "## Stick-slip boundary", "",
+                near = ""
+                if _inside(xs, px) and _inside(ys, py):
+                    i, j = _nearest(xs, px), _nearest(ys, py)
+                    gx, gy = (xs[i], ys[j]) if m.x == "rotary_speed.value" else (ys[j], xs[i])
+                    vd = verdicts[panel][2][j, i]
+                    verdict = "" if not np.isfinite(vd) else ("stick-slip" if vd > 0.5 else "no stick")
+                    near = f"{gx:.3g} rad/s, {gy / 1e3:.3g} kN: {Z[j, i]:.3f}, {verdict}"
+                r = exact.get(panel, {}).get((w, W))
+                if r is not None and r["status"] == "ok":
+                    ours = "stick-slip" if r["stick_slip"] else "no stick"
+                    ok = bool(r["stick_slip"]) == bool(ss)
+                    agree_n[0] += ok
+                    agree_n[1] += 1
+                    run = (f"{r['stuck_fraction']:.3f} | {r['ssi']:.3f} | {r['bit_speed_mean']:.3f} | {ours} | "
+                           f"{'yes' if ok else '**no**'}")
+                else:
+                    run = " | | | | "
+                lines.append(f"| {panel} | {w:g} rad/s, {W / 1e3:g} kN | {'yes' if ss else 'no'} | {near} | {run} |")
+            if agree_n[1]:
+                agreement.append(f"* {panel}: our verdict agrees with the paper at {agree_n[0]} of {agree_n[1]} "
+                                 "case points")
+        lines += [""] + agreement + ["", "## Stick-slip boundary", "",
                   "Per WOB: the rotary speeds of the grid where the bit sticks in the steady window, and the highest "
                   "of them.", ""]
         for panel, (xs, ys, V) in verdicts.items():
