@@ -104,7 +104,7 @@ FMI_FUNCTIONS(DECLARE)
 static void say(const fmi2CallbackFunctions *cb, fmi2String inst, fmi2Status s, const char *msg)
 {
     if (cb && cb->logger)
-        cb->logger(cb->componentEnvironment, inst, s, "logStatusFatal", msg);
+        cb->logger(cb->componentEnvironment, inst, s, s == fmi2Fatal ? "logStatusFatal" : "logStatusError", msg);
     else
         fprintf(stderr, "%s: %s\n", inst ? inst : "FMU", msg);
 }
