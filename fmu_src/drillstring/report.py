@@ -81,6 +81,11 @@ def _f(x, nd=3):
     return f"{x:.{nd}f}"
 
 
+def _cell(text) -> str:
+    """Text safe inside a markdown table cell (one line, no column bars)."""
+    return " ".join(str(text).split()).replace("|", "/")
+
+
 def _verdict(b):
     return "-" if b is None else ("stick-slip" if b else "no stick-slip")
 
@@ -263,7 +268,7 @@ def write_report(study, path) -> Path:
             "readings (`angular`: |ω_b| in rad/s, `slip_rate`: R_b |ω_b| in m/s) and the table above says which "
             "reproduces which verdict.")
     for r in study.failed:
-        add(f"- Case {r.case.name} failed: {r.error}")
+        add(f"- Case {r.case.name} failed: {_cell(r.error)}")
     if not diffs and not study.failed and sc.paper == "none":
         add("- The paper has no figures for this study.")
     add("")
@@ -296,7 +301,7 @@ def write_validation_report(res: dict, path) -> Path:
     for c in crit:
         st = {"pass": "PASS", "fail": "**FAIL**"}.get(c["status"], c["status"])
         det = f" ({c['detail']})" if c.get("detail") else ""
-        L.append(f"| {c['criterion']}{det} | {c['measured']} | {c['limit']} | {st} |")
+        L.append(f"| {_cell(c['criterion'] + det)} | {_cell(c['measured'])} | {_cell(c['limit'])} | {st} |")
     L.append("")
     if res["fig6"]:
         L += ["## Fig. 6 (7.33 rad/s, 40 kN, xi 0.03)", "",
