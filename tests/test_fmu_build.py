@@ -119,3 +119,26 @@ def test_every_variable_is_documented_with_its_unit(fmus, model):
             continue
         assert name in rows, f"{name} missing from docs/fmu.md"
         assert rows[name] == (sv[0].get("unit") or "-"), name
+
+
+def test_embedded_core_is_shared_only_with_identical_sources(tmp_path):
+    """An FMU shares an already imported drillstring only if the files it embeds are identical."""
+    import shutil
+    import sys
+
+    sys.path.insert(0, str(build_fmu.FMU_SRC))
+    from fmi_plumbing import _same_core, core_digest, core_files
+
+    a = tmp_path / "a" / "drillstring"
+    shutil.copytree(build_fmu.CORE_SRC, a, ignore=shutil.ignore_patterns("__pycache__"))
+    files = core_files(a)
+    assert "stepper.py" in files and "data/paper_tables.json" in files
+    b = tmp_path / "b" / "drillstring"
+    shutil.copytree(a, b)
+    assert _same_core(b, files) and core_digest(b) == core_digest(a)
+    (b / "unrelated_new_module.py").write_text("x = 1\n")       # extra files do not matter
+    assert _same_core(b, files)
+    (b / "stepper.py").write_text((b / "stepper.py").read_text() + "\n# edited\n")
+    assert not _same_core(b, files)
+    (b / "stepper.py").unlink()
+    assert not _same_core(b, files)

@@ -9,6 +9,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from fmpy import read_model_description
 
 import build_fmu
 from test_fmu_lib import OK, Fmu, built_fmus
@@ -46,10 +47,8 @@ class Unzipped:
         self.dir = Path(where) / self.path.stem
         with zipfile.ZipFile(path) as z:
             z.extractall(self.dir)
-        probe = Fmu(path, "probe", unzipdir=str(self.dir))
-        self.md = probe.md
-        self.vars = probe.vars
-        probe.free()
+        self.md = read_model_description(str(path), validate=False)
+        self.vars = {v.name: v for v in self.md.modelVariables}
 
     def block(self, inputs, outputs):
         args = ["FMU", str(self.dir), self.md.coSimulation.modelIdentifier, self.md.guid]
@@ -171,3 +170,14 @@ def test_shipped_numba_cache_is_used_in_a_fresh_process(fmus, host, tmp_path):
     after = sorted(ds.dir.glob("resources/dscore_*/drillstring/__pycache__/*.nb[ic]"))
     assert after == cache
     assert {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in after} == before
+
+
+def test_host_without_the_packages_gets_a_logged_failure_not_a_crash(fmus, host, tmp_path):
+    """An interpreter without numpy (here: a program name that does not exist, so Python falls back
+    to its bare installation) makes fmi2Instantiate return NULL with the reason logged."""
+    ds = Unzipped(fmus["DrillString"], tmp_path)
+    r = run_host(host, [ds.block(DS_IN, ["bit_speed"])], stop=0.01,
+                 extra_env={"DRILLSTRING_FMU_PYTHON": str(tmp_path / "no" / "bin" / "python")})
+    assert r.returncode == 4, r.stderr
+    assert "No module named 'numpy'" in r.stderr
+    assert "fmi2Instantiate(DrillString) returned NULL" in r.stderr
