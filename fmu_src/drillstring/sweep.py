@@ -343,8 +343,9 @@ def run_metrics(run, case) -> dict:
 
 def parameter_row(spec: RunSpec) -> dict:
     c = spec.case
-    return {"run_id": spec.run_id, "name": c.name, "kind": spec.kind, "engine": "reference" if c.model == "reference"
-            else c.engine, "model": c.model, "drive": c.drive,
+    engine = "reference" if c.model == "reference" else ("core" if spec.kind == "hysteresis" else c.engine)
+    return {"run_id": spec.run_id, "name": c.name, "kind": spec.kind, "engine": engine, "model": c.model,
+            "drive": c.drive,
             "topdrive_mode": c.topdrive.mode if c.topdrive is not None else "",
             "friction_speed": c.friction_speed, "rotary_speed": c.rotary_speed_value, "wob": c.wob_value,
             "xi": c.xi if c.xi is not None else float("nan"), "t_end": c.t_end, "internal_step": c.internal_step,

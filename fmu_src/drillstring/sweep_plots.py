@@ -135,9 +135,15 @@ def hysteresis_png(rows, path, title="") -> Path | None:
             a1.plot(w, [r["stuck_fraction_steady"] for r in rs], style, label=f"{d}-sweep", ms=4)
             a2.plot(w, [r["bit_speed_std"] for r in rs], style, label=f"{d}-sweep", ms=4)
         band = hysteresis_band(dirs)
+        if band:   # widen to the grid cells: half a speed step either side
+            grid = sorted({r["rotary_speed"] for d in dirs.values() for r in d})
+            i, j = grid.index(band[0]), grid.index(band[1])
+            lo = band[0] - 0.5 * (grid[i] - grid[i - 1] if i > 0 else (grid[1] - grid[0] if len(grid) > 1 else 0.25))
+            hi = band[1] + 0.5 * (grid[j + 1] - grid[j] if j + 1 < len(grid) else (grid[-1] - grid[-2]
+                                                                               if len(grid) > 1 else 0.25))
         for a in (a1, a2):
             if band:
-                a.axvspan(band[0], band[1], color="orange", alpha=0.2, label="bistable band")
+                a.axvspan(lo, hi, color="orange", alpha=0.2, label="speeds where up and down disagree")
             a.set_xlabel("rotary speed [rad/s]")
             a.legend(fontsize=7)
         a1.set_ylabel("stuck fraction (steady window)")

@@ -1,0 +1,81 @@
+"""Sweep scaling on dask.distributed: the same 16-run sweep with 1 and with 2 LocalCluster workers.
+
+The sweep: the paper's string on a finer mesh (256 + 128 elements, so that one run costs about a
+second and the per-task scheduling and Parquet overhead is small beside it), xi = 0.03, direct
+drive, 110 s at h = 0.5 ms, rotary speed 2.09/5.24/7.33/11.52 rad/s x WOB 10/30/40/50 kN.
+The numba kernel is compiled (or loaded from its cache) in this process first, each cluster is
+started and warmed (``drillstring.sweep.warm_up`` on every worker) before the clock starts; the
+timed part is ``run_sweep`` into an empty folder: submission, runs, Parquet parts, map and summary.
+
+Other work on the machine slows the 2-worker run more than the 1-worker one (it needs both cores),
+so the speedup measured on a busy machine understates the scaling; the load average at the start is
+printed with the figures.
+
+Last line: JSON with runs, wall_1_worker_s, wall_2_workers_s, speedup, runs_per_minute (2 workers).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from drillstring import sweep as S
+
+DOC = {
+    "model": "fe", "drive": "direct", "t_end": 110.0, "internal_step": 0.0005, "sample_rate": 80.0,
+    "scenario": {"name": "bench_sweep_scaling", "engine": "core"},
+    "geometry": {"pipe_elements": 256, "collar_elements": 128},
+    "damping": {"xi": 0.03}, "friction": {"friction_speed": "angular"},
+    "rotary_speed": {"ramp_time": 10.0}, "wob": {"value": 40000.0},
+    "sweep": {"rotary_speed": {"value": [2.09, 5.24, 7.33, 11.52]},
+              "wob": {"value": [10000.0, 30000.0, 40000.0, 50000.0]}},
+}
+
+
+def timed(workers: int, out: Path) -> dict:
+    t0 = time.perf_counter()
+    client, cluster = S.start_client(workers=workers)
+    start = time.perf_counter() - t0
+    try:
+        client.run(S.warm_up)
+        sw = S.sweep_from_dict(DOC)
+        t1 = time.perf_counter()
+        res = S.run_sweep(sw, out, client=client, progress=False)
+        wall = time.perf_counter() - t1
+    finally:
+        client.close()
+        cluster.close()
+    ok = sum(r["status"] == "ok" for r in res.rows)
+    cpu = sum(r["wall_s"] for r in res.rows)
+    return {"workers": res.workers, "wall_s": wall, "cluster_start_s": start, "runs": len(res.executed), "ok": ok,
+            "run_time_sum_s": cpu, "pids": len({r["worker_pid"] for r in res.rows}), "rows": res.rows}
+
+
+def main() -> int:
+    load = os.getloadavg()
+    S.warm_up()   # compile / load the numba cache once, before any worker needs it
+    with tempfile.TemporaryDirectory() as tmp:
+        one = timed(1, Path(tmp) / "w1")
+        two = timed(2, Path(tmp) / "w2")
+    same = all(a[k] == b[k] or (a[k] != a[k] and b[k] != b[k])
+               for a in one["rows"] for b in two["rows"] if a["run_id"] == b["run_id"] for k in S.METRIC_COLUMNS)
+    for r in (one, two):
+        print(f"{r['workers']} worker(s): {r['runs']} runs ({r['ok']} ok) in {r['wall_s']:.2f} s wall; sum of run "
+              f"times {r['run_time_sum_s']:.2f} s (mean {r['run_time_sum_s'] / max(1, r['runs']):.2f} s/run); "
+              f"{r['pids']} worker processes used; cluster start {r['cluster_start_s']:.1f} s")
+    print(f"metrics identical with 1 and 2 workers: {same}; load average at start {load[0]:.2f} "
+          f"on {os.cpu_count()} cores")
+    speedup = one["wall_s"] / two["wall_s"]
+    out = {"runs": two["runs"], "wall_1_worker_s": round(one["wall_s"], 3), "wall_2_workers_s": round(two["wall_s"], 3),
+           "speedup": round(speedup, 3), "runs_per_minute": round(60.0 * two["runs"] / two["wall_s"], 1),
+           "cores": os.cpu_count(), "load_average_1min_at_start": round(load[0], 2), "metrics_identical": same}
+    print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
