@@ -358,6 +358,7 @@ LIMITS = {
     "fe_vs_reference_period": 0.03,
     "fe_vs_reference_frequency_hz": 0.02,    # dominant frequency, absolute [Hz]
     "cosim_final_bit_rms": 0.05,             # co-simulation at the smallest step vs monolithic [rad/s]
+    "cosim_error_floor": 1e-3,               # [rad/s] below it an error counts as converged (0.014 % of 7.33)
     "modal_fe_vs_exact_pct": 0.5,            # modes 1-8, FE 64+32 vs the exact shaft
     "modal_exact_vs_paper_pct": 2.5,         # modes 2-10, exact shaft vs the paper's Table 2
 }
@@ -465,9 +466,11 @@ def run_validation(out_dir, engine: str = "fmu", progress: bool = True, cosim: b
             rows = sorted((r for r in conv if r["scheme"] == scheme), key=lambda r: -r["step_s"])
             for key, what in (("rotary_speed_rms", "rotary-speed"), ("bit_speed_rms", "bit-speed")):
                 e = [r[key] for r in rows]
+                fl = LIMITS["cosim_error_floor"]
                 crit.append(_criterion(f"co-simulation ({scheme}): {what} RMS error decreases with the step",
                                        ", ".join(f"{1e3 * r['step_s']:g} ms: {r[key]:.3g}" for r in rows) + " rad/s",
-                                       "strictly decreasing", all(b < a for a, b in zip(e, e[1:]))))
+                                       f"decreasing, or below {fl:g} rad/s",
+                                       all(b < a or b <= fl for a, b in zip(e, e[1:]))))
             errs = [r["bit_speed_rms"] for r in rows]
             crit.append(_criterion(f"co-simulation ({scheme}): bit-speed RMS error at {1e3 * rows[-1]['step_s']:g} ms",
                                    f"{errs[-1]:.3g} rad/s", f"{LIMITS['cosim_final_bit_rms']:g} rad/s",
