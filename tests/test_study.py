@@ -138,9 +138,9 @@ def test_fmu_parameters_cover_the_case():
     assert soft["soft_mode"] is True and soft["gains_from_mode"] is True and soft["inertia"] == 2900.0
 
 
-@pytest.mark.slow
 def test_fmu_engine_gives_the_cores_analysis(tmp_path):
-    """DrillString.fmu through the fmpy master against the core, same case (builds 16 + 8 FMUs)."""
+    """The product's default engine: DrillString.fmu under the fmpy master against the core, same
+    cases (builds 16 + 8 FMUs into a temporary folder, about 15 s)."""
     sc_core = load_scenario(DATA / "short.toml", engine="core")
     sc_fmu = load_scenario(DATA / "short.toml", engine="fmu")
     for name in ("stick", "slide"):
