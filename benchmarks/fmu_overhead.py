@@ -33,7 +33,7 @@ def omega(t: float) -> float:
     return OMEGA * min(t / RAMP, 1.0)
 
 
-def run_fmu(path: Path, dt: float, first_step: dict | None = None, api: str = "low"):
+def run_fmu(path: Path, dt: float, api: str = "low"):
     """One 110 s run of the FMU under fmpy.
 
     api "low": fmpy's FMU2Slave function wrappers (fmu.fmi2SetReal, fmi2DoStep, fmi2GetReal) with
@@ -43,7 +43,6 @@ def run_fmu(path: Path, dt: float, first_step: dict | None = None, api: str = "l
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2True, fmi2ValueReference
 
-    t0 = time.perf_counter()
     md = read_model_description(str(path), validate=False)
     unzip = extract(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -53,7 +52,6 @@ def run_fmu(path: Path, dt: float, first_step: dict | None = None, api: str = "l
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
-    t_ready = time.perf_counter()
     n = int(round(T_END / dt))
     vin = [vr["rotary_speed"], vr["wob"]]
     vout = [vr[name] for name in OUTPUTS]
@@ -74,9 +72,6 @@ def run_fmu(path: Path, dt: float, first_step: dict | None = None, api: str = "l
             do_step(c, t, dt, fmi2True)
             get_real(c, out_vr, n_out, out_val)
             t = t_next
-            if k == 0 and first_step is not None:
-                first_step["instantiate_to_ready_s"] = t_ready - t0
-                first_step["first_step_s"] = time.perf_counter() - start
         out = list(out_val)
     else:
         set_real, do_step, get_real = fmu.setReal, fmu.doStep, fmu.getReal
@@ -90,6 +85,38 @@ def run_fmu(path: Path, dt: float, first_step: dict | None = None, api: str = "l
     fmu.terminate()
     fmu.freeInstance()
     return wall, out
+
+
+def first_step_latency(path: Path, no_cache: bool) -> float:
+    """Wall time from fmi2Instantiate to the end of the first fmi2DoStep in a fresh interpreter, with
+    the numba cache shipped in the FMU or with it removed (the kernel is then JIT-compiled)."""
+    import subprocess
+
+    r = subprocess.run([sys.executable, __file__, "--first-step", str(path)] + (["--no-cache"] if no_cache else []),
+                       capture_output=True, text=True, check=True)
+    return float(r.stdout.strip().splitlines()[-1])
+
+
+def _first_step_child(path: Path, no_cache: bool) -> None:
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(path), validate=False)
+    unzip = extract(str(path))
+    if no_cache:
+        for f in Path(unzip).glob("resources/dscore_*/drillstring/__pycache__/*.nb[ic]"):
+            f.unlink()
+    t0 = time.perf_counter()
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="DrillString", instanceName="first")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.setReal([v.valueReference for v in md.modelVariables if v.name in ("rotary_speed", "wob")], [1.0, WOB])
+    fmu.doStep(0.0, 0.01)
+    print(time.perf_counter() - t0)
+    fmu.terminate()
+    fmu.freeInstance()
 
 
 def run_core(dt: float):
@@ -115,7 +142,12 @@ def run_core(dt: float):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu", help="DrillString.fmu to measure (default: build one now)")
+    ap.add_argument("--first-step", help=argparse.SUPPRESS)
+    ap.add_argument("--no-cache", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
+    if a.first_step:
+        _first_step_child(Path(a.first_step), a.no_cache)
+        return 0
     if a.fmu:
         path = Path(a.fmu)
         tmp = None
@@ -128,8 +160,7 @@ def main(argv=None) -> int:
         for k in [k for k in sys.modules if k == "drillstring" or k.startswith("drillstring.")]:
             del sys.modules[k]  # let the FMU load its embedded core (and shipped numba cache) first
 
-    first = {}
-    fmu_10ms, out_fmu = run_fmu(path, 0.01, first)    # first: the FMU's cold start in this process
+    fmu_10ms, out_fmu = run_fmu(path, 0.01)
     fmu_1ms = min(run_fmu(path, 0.001)[0] for _ in range(2))
     fmu_10ms = min([fmu_10ms] + [run_fmu(path, 0.01)[0] for _ in range(4)])
     fmu_10ms_high = min(run_fmu(path, 0.01, api="high")[0] for _ in range(3))
@@ -137,6 +168,8 @@ def main(argv=None) -> int:
     core_10ms = min([core_10ms] + [run_core(0.01)[0] for _ in range(4)])
     same = all(abs(x - y) <= 1e-12 * max(1.0, abs(y)) for x, y in zip(out_fmu, out_core))
     steps = T_END / 0.01
+    latency = first_step_latency(path, no_cache=False)
+    latency_jit = first_step_latency(path, no_cache=True)
 
     print(f"DrillString.fmu (fmpy) 110 s at  1 ms: {fmu_1ms:7.3f} s wall, realtime factor {T_END / fmu_1ms:7.1f}")
     print(f"DrillString.fmu (fmpy) 110 s at 10 ms: {fmu_10ms:7.3f} s wall, realtime factor {T_END / fmu_10ms:7.1f}")
@@ -146,8 +179,8 @@ def main(argv=None) -> int:
     print(f"overhead ratio (FMU / core, 10 ms): {fmu_10ms / core_10ms:.3f}; per communication step: core "
           f"{core_10ms / steps * 1e6:.1f} us, FMU machinery {(fmu_10ms - core_10ms) / steps * 1e6:.1f} us")
     print(f"final outputs FMU == core: {same}; bit speed at 110 s {out_fmu[0]:.6f} rad/s")
-    print(f"fresh FMU: extract+instantiate+initialise {first['instantiate_to_ready_s']:.3f} s, "
-          f"first doStep {first['first_step_s'] * 1e3:.1f} ms")
+    print(f"fresh interpreter, fmi2Instantiate -> end of the first fmi2DoStep: {latency:.3f} s with the shipped "
+          f"numba cache, {latency_jit:.3f} s without it (JIT compile)")
     result = {
         "realtime_factor_1ms": round(T_END / fmu_1ms, 1),
         "realtime_factor_10ms": round(T_END / fmu_10ms, 1),
@@ -155,7 +188,8 @@ def main(argv=None) -> int:
         "overhead_ratio_list_api": round(fmu_10ms_high / core_10ms, 3),
         "fmu_wall_10ms_s": round(fmu_10ms, 4),
         "core_wall_10ms_s": round(core_10ms, 4),
-        "first_step_s": round(first["first_step_s"], 4),
+        "first_step_latency_s": round(latency, 3),
+        "first_step_latency_no_cache_s": round(latency_jit, 3),
         "outputs_equal_core": same,
     }
     if tmp is not None:
