@@ -1,14 +1,14 @@
 within DrillStringDynamics.Components;
 model BitRockFriction "Bit-rock friction: static-kinetic exponential decay with a true stick state (paper Eq. 1-2, 11-12)"
   extends Interfaces.PartialFriction;
-  parameter Real mu_s(min=0) = 0.8 "Static friction coefficient mu_s [1]";
-  parameter Real mu_c(min=0) = 0.5 "Kinetic (Coulomb) friction coefficient mu_c [1], 0 < mu_c <= mu_s";
+  parameter Real mu_s(unit="1", min=0) = 0.8 "Static friction coefficient mu_s [1]";
+  parameter Real mu_c(unit="1", min=0) = 0.5 "Kinetic (Coulomb) friction coefficient mu_c [1], 0 < mu_c <= mu_s";
   parameter Units.DecayCoefficient gamma(min=0) = 0.9 "Decay coefficient gamma [s/rad (Angular) or s/m (SlipRate)]";
   parameter Units.Length R_b(min=0) = 0.1555 "Bit radius";
   parameter Units.FrictionSpeed frictionSpeed = Units.FrictionSpeed.Angular "Speed the decay uses: bit angular speed or slip rate R_b*|w|";
   Interfaces.RealInput wob(unit="N") "Weight on bit W_b [N], >= 0"
     annotation (Placement(transformation(extent={{-20,-20},{20,20}}, rotation=-90, origin={0,120})));
-  Real mu "Current friction coefficient mu(v) [1]";
+  Real mu(unit="1") "Current friction coefficient mu(v) [1]";
   Real v "Speed in the decay law: |w| [rad/s] (Angular) or R_b*|w| [m/s] (SlipRate)";
 equation
   assert(wob >= 0, "BitRockFriction: the weight on bit must be >= 0");

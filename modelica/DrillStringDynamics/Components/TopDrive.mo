@@ -2,7 +2,7 @@ within DrillStringDynamics.Components;
 model TopDrive "Top drive: quill inertia, PI speed controller with torque limit and clamping anti-windup, first-order torque lag"
   parameter Units.Inertia J = 2900 "Top-drive inertia at the quill";
   parameter Units.Inertia J_motor = 0 "Motor rotor inertia (reflected to the quill as gearRatio^2*J_motor)";
-  parameter Real gearRatio(min=0) = 1 "Motor speed / quill speed [1]";
+  parameter Real gearRatio(unit="1", min=0) = 1 "Motor speed / quill speed [1]";
   parameter Boolean softMode = false "false: stiff high-gain PI; true: SoftSpeed tuning (kp = pipe impedance, ki = (2 pi f_s)^2 J)";
   parameter Boolean gainsFromMode = true "true: kp, ki from the tuning mode; false: kp_user, ki_user";
   parameter Units.RotationalDampingConstant kp_user = 58000 "Proportional gain when gainsFromMode = false";

@@ -12,7 +12,7 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
   parameter Units.Density rho_c = 7850 "Drill collar density";
   parameter Units.ShearModulus G_c = 7.96e10 "Drill collar shear modulus";
   parameter Integer nCollar(min=1) = 32 "Number of finite elements in the drill collars";
-  parameter Real xi = 0.03 "Rayleigh damping ratio at omega_i and omega_j [1] (paper Eq. 6)";
+  parameter Real xi(unit="1") = 0.03 "Rayleigh damping ratio at omega_i and omega_j [1] (paper Eq. 6)";
   parameter Units.AngularVelocity omega_i = 2*Constants.pi*0.19188 "First angular frequency of the Rayleigh fit";
   parameter Units.AngularVelocity omega_j = 44.2 "Second angular frequency of the Rayleigh fit";
   parameter Units.DampingCoefficientMass alpha = xi*2*omega_i*omega_j/(omega_i + omega_j) "Mass-proportional Rayleigh coefficient (Eq. 6)";

@@ -12,13 +12,13 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
   parameter Units.ShearModulus collar_shear_modulus = 7.96e10 "Shear modulus G of the drill collars";
   parameter Integer pipe_elements(min=1) = 64 "Number of finite elements in the drill pipe";
   parameter Integer collar_elements(min=1) = 32 "Number of finite elements in the drill collars";
-  parameter Real mu_static(min=0) = 0.8 "Static friction coefficient mu_s of the bit-rock contact [1]";
-  parameter Real mu_kinetic(min=0) = 0.5 "Kinetic (Coulomb) friction coefficient mu_c, 0 < mu_c <= mu_s [1]";
+  parameter Real mu_static(unit="1", min=0) = 0.8 "Static friction coefficient mu_s of the bit-rock contact [1]";
+  parameter Real mu_kinetic(unit="1", min=0) = 0.5 "Kinetic (Coulomb) friction coefficient mu_c, 0 < mu_c <= mu_s [1]";
   parameter Units.DecayCoefficient gamma(min=0) = 0.9 "Decay coefficient gamma: s/rad (friction_speed = 0) or s/m (friction_speed = 1)";
   parameter Units.Length bit_radius = 0.1555 "Bit radius R_b";
   parameter Integer friction_speed(min=0, max=1) = 0 "Speed the decay uses: 0 = bit angular speed (paper Eq. 2), 1 = slip rate R_b |omega_b|";
   parameter Boolean damping_from_ratio = true "true: Rayleigh coefficients from xi, omega_i, omega_j (Eq. 6); false: rayleigh_alpha, rayleigh_beta";
-  parameter Real xi = 0.03 "Damping ratio xi at omega_i and omega_j [1]";
+  parameter Real xi(unit="1") = 0.03 "Damping ratio xi at omega_i and omega_j [1]";
   parameter Units.AngularVelocity omega_i = 2*Constants.pi*0.19188 "First angular frequency of the Rayleigh fit";
   parameter Units.AngularVelocity omega_j = 44.2 "Second angular frequency of the Rayleigh fit";
   parameter Units.DampingCoefficientMass rayleigh_alpha = 0.070416 "Mass-proportional Rayleigh coefficient (used when damping_from_ratio = false)";
@@ -30,7 +30,7 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
   Interfaces.RealOutput bit_torque(unit="N.m") "Torque on bit (> 0 resists forward rotation) [N.m]";
   Interfaces.RealOutput surface_torque(unit="N.m") "Torque the string applies to the top drive (> 0 in normal drilling); connect to TopDrive.load_torque [N.m]";
   Interfaces.RealOutput twist(unit="rad") "Twist of the string: top angle minus bit angle [rad]";
-  Interfaces.RealOutput bit_mode "Bit mode: -1 backward slip, 0 stuck, 1 forward slip";
+  output Integer bit_mode "Bit mode: -1 backward slip, 0 stuck, 1 forward slip";
   Sources.Speed rotaryTable(exact=false, w_crit=w_crit) "Top node driven at the rotary_speed input (first-order follower, the input's derivative is not needed)";
   DrillStrings.FEString string(L_p=pipe_length, D_p=pipe_outer_diameter, d_p=pipe_inner_diameter, rho_p=pipe_density, G_p=pipe_shear_modulus, nPipe=pipe_elements,
     L_c=collar_length, D_c=collar_outer_diameter, d_c=collar_inner_diameter, rho_c=collar_density, G_c=collar_shear_modulus, nCollar=collar_elements,

@@ -9,8 +9,8 @@ model DrillStringLumped "5-DOF lumped drill string with signal interface: inputs
   parameter Units.Diameter collar_outer_diameter = 0.2286 "Outer diameter D of the drill collars";
   parameter Units.Diameter collar_inner_diameter = 0.0762 "Inner diameter d of the drill collars (0 <= d < D)";
   parameter Units.DampingPerLength c_hat = 0.0378 "Viscous damping per unit pipe length: c_p = c_hat L_p/4, c_b = c_hat L_p/8";
-  parameter Real mu_static(min=0) = 0.8 "Static friction coefficient mu_s of the bit-rock contact [1]";
-  parameter Real mu_kinetic(min=0) = 0.5 "Kinetic (Coulomb) friction coefficient mu_c, 0 < mu_c <= mu_s [1]";
+  parameter Real mu_static(unit="1", min=0) = 0.8 "Static friction coefficient mu_s of the bit-rock contact [1]";
+  parameter Real mu_kinetic(unit="1", min=0) = 0.5 "Kinetic (Coulomb) friction coefficient mu_c, 0 < mu_c <= mu_s [1]";
   parameter Units.DecayCoefficient gamma(min=0) = 0.9 "Decay coefficient gamma: s/rad (friction_speed = 0) or s/m (friction_speed = 1)";
   parameter Units.Length bit_radius = 0.1555 "Bit radius R_b";
   parameter Integer friction_speed(min=0, max=1) = 0 "Speed the decay uses: 0 = bit angular speed (paper Eq. 2), 1 = slip rate R_b |omega_b|";
@@ -20,7 +20,7 @@ model DrillStringLumped "5-DOF lumped drill string with signal interface: inputs
   Interfaces.RealOutput bit_torque(unit="N.m") "Torque on bit (> 0 resists forward rotation) [N.m]";
   Interfaces.RealOutput surface_torque(unit="N.m") "Torque the string applies to the top drive (> 0 in normal drilling); connect to TopDrive.load_torque [N.m]";
   Interfaces.RealOutput twist(unit="rad") "Twist of the string: top angle minus bit angle [rad]";
-  Interfaces.RealOutput bit_mode "Bit mode: -1 backward slip, 0 stuck, 1 forward slip";
+  output Integer bit_mode "Bit mode: -1 backward slip, 0 stuck, 1 forward slip";
   Sources.Speed rotaryTable(exact=true) "Massless rotary table at the rotary_speed input";
   DrillStrings.LumpedFiveDOF string(L_p=pipe_length, D_p=pipe_outer_diameter, d_p=pipe_inner_diameter, rho=pipe_density, G=pipe_shear_modulus,
     L_c=collar_length, D_c=collar_outer_diameter, d_c=collar_inner_diameter, c_hat=c_hat) "5-DOF lumped drill string";

@@ -2,7 +2,7 @@ within DrillStringDynamics.FMUs;
 model TopDrive "Top drive with signal interface: inputs speed_setpoint, load_torque; outputs rotary_speed, motor_torque, setpoint_error"
   parameter Units.Inertia inertia = 2900 "Top-drive inertia at the quill";
   parameter Units.Inertia motor_inertia = 0 "Motor rotor inertia (reflected to the quill as gear_ratio^2 * motor_inertia)";
-  parameter Real gear_ratio(min=0) = 1 "Motor speed / quill speed [1]";
+  parameter Real gear_ratio(unit="1", min=0) = 1 "Motor speed / quill speed [1]";
   parameter Boolean soft_mode = false "false: stiff high-gain PI (kp = J w_c, ki = kp w_c/5); true: SoftSpeed tuning (kp = pipe_impedance, ki = (2 pi f_s)^2 J)";
   parameter Boolean gains_from_mode = true "true: kp and ki from the controller mode; false: the kp and ki parameters are used";
   parameter Units.RotationalDampingConstant kp = 58000 "Proportional gain (used when gains_from_mode = false)";

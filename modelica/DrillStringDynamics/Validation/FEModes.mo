@@ -4,7 +4,7 @@ model FEModes "Natural frequencies of the FE string: top clamped, bit free, unda
   parameter Integer nCollar = 8 "Number of elements in the drill collars";
   parameter Units.Torque bitTorque = 1000 "Torque step applied at the bit at t = 0";
   parameter Units.Frequency f1_ref = 0.178374 "First natural frequency of the same discretisation (Python core modal analysis)";
-  parameter Real relTol = 0.02 "Relative tolerance of the comparison [1]";
+  parameter Real relTol(unit="1") = 0.02 "Relative tolerance of the comparison [1]";
   Components.Fixed clamp "Top (rotary table) clamped, as in the paper's eigenfrequency extraction";
   DrillStrings.FEString string(nPipe=nPipe, nCollar=nCollar, alpha=0, beta=0) "Undamped FE string";
   Sources.Constant torqueSignal(k=bitTorque) "Bit torque step";

@@ -1,10 +1,10 @@
 within DrillStringDynamics.Validation;
 model FEString733Reference "FE case at 7.33 rad/s against the stored Python core run of the same discretisation"
   extends Examples.FEString733;
-  parameter Real relTol = 0.02 "Relative tolerance of the comparison [1]";
+  parameter Real relTol(unit="1") = 0.02 "Relative tolerance of the comparison [1]";
   parameter Units.AngularVelocity peak_ref = 16.5471 "Reference bit-speed peak, steady window 70-110 s";
   parameter Units.Time period_ref = 5.8271 "Reference stick-slip period, steady window 70-110 s";
-  parameter Real stuckFraction_ref = 0.18810 "Reference stuck fraction, statistics window 10-110 s [1]";
+  parameter Real stuckFraction_ref(unit="1") = 0.18810 "Reference stuck fraction, statistics window 10-110 s [1]";
   StickSlipStatistics stats "Online figures of the bit";
   Boolean passed "All figures within relTol of the reference (meaningful at the end of the run)";
 equation

@@ -4,14 +4,14 @@ block StickSlipStatistics "Online stick-slip figures of the bit: speed peak, sti
   parameter Units.Time tSteady = 70 "Start of the steady window (peak, period)";
   Interfaces.RealInput w(unit="rad/s") "Bit angular speed [rad/s]";
   Interfaces.RealInput a(unit="rad/s2") "Bit angular acceleration [rad/s2]";
-  Interfaces.RealInput mode "Bit friction mode (-1, 0, 1)";
+  Interfaces.RealInput mode(unit="1") "Bit friction mode (-1, 0, 1)";
   discrete Units.AngularVelocity peak(start=0, fixed=true) "Largest local maximum of the bit speed in the steady window";
   Integer stickEvents(start=0, fixed=true) "Number of stick onsets in the steady window";
   discrete Units.Time tFirst(start=0, fixed=true) "First stick onset in the steady window";
   discrete Units.Time tLast(start=0, fixed=true) "Last stick onset in the steady window";
   Units.Time tStuck(start=0, fixed=true) "Time spent stuck in the statistics window";
   Units.Time period "Stick-slip period: mean interval between stick onsets in the steady window";
-  Real stuckFraction "Fraction of the statistics window spent stuck [1]";
+  Real stuckFraction(unit="1") "Fraction of the statistics window spent stuck [1]";
   Boolean stuck "The bit is stuck";
 equation
   stuck = mode > -0.5 and mode < 0.5;

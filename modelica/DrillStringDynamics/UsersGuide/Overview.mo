@@ -1,0 +1,32 @@
+within DrillStringDynamics.UsersGuide;
+class Overview "Overview of the library"
+  annotation (DocumentationClass=true, Documentation(info="<html>
+<h4>Packages</h4>
+<ul>
+<li><b>Interfaces</b>: rotational flanges (plug compatible with the Modelica Standard Library),
+    signal connectors, partial models, and <code>PartialFriction</code>, a friction element with the
+    modes Backward = -1, Stuck = 0, Forward = 1 and event-driven switching.</li>
+<li><b>Components</b>: <code>Inertia</code>, <code>SpringDamper</code> (a torsional finite element),
+    <code>Drag</code> (viscous mud damping to ground), <code>Fixed</code>,
+    <code>BitRockFriction</code> (paper Eq. 1-2, 11-12 with a true stick state) and
+    <code>TopDrive</code> (PI speed control, torque limit, clamping anti-windup, first-order torque lag).</li>
+<li><b>Sources</b>: prescribed <code>Speed</code> and <code>Torque</code>; <code>Constant</code> and
+    <code>Ramp</code> signals.</li>
+<li><b>DrillStrings</b>: <code>LumpedFiveDOF</code> (paper Eq. 7-10, Table 3 derived from the
+    geometry) and <code>FEString</code> (two sections of 2-node torsional elements, lumped mass,
+    Rayleigh damping; section data and element counts are parameters).</li>
+<li><b>FMUs</b>: signal-interface wrappers with the variable names and units of the project's
+    FMUs, to be exported as FMUs by a Modelica tool.</li>
+<li><b>Examples</b>: the paper's Fig. 6 lumped case, the FE case at 7.33 rad/s, top drive coupled
+    to the FE string.</li>
+<li><b>Validation</b>: the examples against stored reference results of the Python core, and the
+    natural frequencies of the FE string.</li>
+</ul>
+<h4>Typical assembly</h4>
+<pre>  Sources.Speed (or Components.TopDrive) -- flange_top | DrillStrings.FEString | flange_bit -- Components.BitRockFriction
+                                                                                                    ^ wob (signal)</pre>
+<p>The library needs no other library. Its flanges and signal connectors connect directly to the
+Modelica Standard Library (<code>Modelica.Mechanics.Rotational</code>, <code>Modelica.Blocks</code>),
+e.g. to drive the string with an MSL electric motor model.</p>
+</html>"));
+end Overview;

@@ -1,0 +1,22 @@
+within DrillStringDynamics.UsersGuide;
+class Verification "What was verified, with which tool"
+  annotation (DocumentationClass=true, Documentation(info="<html>
+<p>The project's tests (<code>tests/test_modelica*.py</code>) check the library with the Modelica
+compiler <b>rumoca 0.10.2</b> (Python API):</p>
+<ul>
+<li>every class parses and validates without diagnostics; every non-partial model is structurally
+    balanced; the .mo files are ASCII, without tabs or trailing blanks;</li>
+<li>Examples.LumpedFig6 against the Python RK45/Karnopp reference: bit-speed peak, stick-slip period
+    and stuck fraction within 2 % (measured: agreement to better than 0.2 %);</li>
+<li>Examples.FEString733 (64 + 32 elements and 16 + 8 elements) against the Python core's run of
+    the same lumped-mass discretisation: peak and period within 2 %;</li>
+<li>Validation.FEModes: the first natural frequency from the simulated free vibration, and the ten
+    lowest natural frequencies of the nodal inertias and element stiffnesses of the model, against
+    the Python core's modal analysis;</li>
+<li>Examples.TopDriveString: the quill speed settles on the set-point;</li>
+<li>the FMU wrappers: variable names and units, and their runs against the examples and the core.</li>
+</ul>
+<p>OpenModelica and Dymola were not available where the library was written; the library is standard
+Modelica 3.x and uses no tool-specific annotations.</p>
+</html>"));
+end Verification;

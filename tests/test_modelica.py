@@ -1,0 +1,494 @@
+"""The Modelica library (modelica/DrillStringDynamics) checked with the rumoca compiler and held to
+the Python core.
+
+* every .mo file parses and validates without diagnostics; every non-partial model/block compiles
+  and is structurally balanced; every Real variable and parameter has a description and a unit;
+* Examples.LumpedFig6 against the standalone RK45/Karnopp reference (Fig. 6 case): bit-speed peak,
+  stick-slip period and stuck fraction within 2 %;
+* Examples.FEString733 (16 + 8 and the paper's 64 + 32 elements) against the core's run of the same
+  lumped-mass discretisation: peak and period within 2 %;
+* natural frequencies of the model's own nodal inertias and element stiffnesses against the core's
+  modal analysis; the first one also from the simulated free vibration (Validation.FEModes);
+* Examples.TopDriveString: the quill speed settles on the set-point, as the core's run does;
+* FMU wrappers: names and units of the project's FMUs; their runs against the examples and the core;
+* Validation models: their online figures agree with the stored references, and the stored
+  references with a live run of the core.
+
+rumoca's Python API has no time-varying ``inputs=`` yet, so models with top-level inputs are driven
+by a small harness model (``Session.loads``) that binds the inputs.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rumoca = pytest.importorskip("rumoca")
+
+from drillstring.analysis import bit_metrics  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1] / "modelica"
+LIB = ROOT / "DrillStringDynamics"
+PACKAGE = str(LIB / "package.mo")
+RTOL = 0.02          # the issue's 2 %
+RATE = 80.0          # [Hz] the paper's sampling rate, used for the protocol statistics
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from test_modelica_lint import ALL_CLASSES, MO_FILES  # noqa: E402
+
+
+# ----------------------------------------------------------------------------- helpers
+@lru_cache(maxsize=None)
+def compiled(model: str):
+    # one Session per model: a second load() in a Session whose roots are given as a relative path
+    # reports the library's classes as duplicates (see docs/modelica.md), so no shared roots here
+    return rumoca.Session().load(PACKAGE, model=model)
+
+
+def harness(body: str, name: str = "Harness"):
+    session = rumoca.Session(roots=[str(ROOT)])
+    return session.loads(f"model {name}\n{body}\nend {name};\n", model=name)
+
+
+def simulate(model, t_end: float, dt: float = 1.0 / RATE):
+    r = model.simulate(t=(0.0, t_end), dt=dt, config=rumoca.SimConfig(max_wall_seconds=600))
+    assert r.termination in (None, "completed", "finished"), r.termination
+    return r
+
+
+def uniform(result, name: str, t_end: float, rate: float = RATE, hold: bool = False):
+    """A result channel on the uniform grid k/rate: linear interpolation, or sample-and-hold of the
+    value after the last event at or before the grid time (``hold``, for discrete modes)."""
+    t = np.asarray(result.time, float)
+    y = np.asarray(result[name], float)
+    tg = np.arange(int(round(t_end * rate)) + 1) / rate
+    if hold:
+        idx = np.searchsorted(t, tg + 1e-9, side="right") - 1
+        return tg, y[np.clip(idx, 0, y.size - 1)]
+    return tg, np.interp(tg, t, y)
+
+
+def metrics(result, speed: str, mode: str, t_end: float = 110.0):
+    tg, w = uniform(result, speed, t_end)
+    _, m = uniform(result, mode, t_end, hold=True)
+    return bit_metrics(tg, w, np.rint(m).astype(int))
+
+
+def rel(a, b):
+    return abs(a - b) / abs(b)
+
+
+def final(result, name):
+    return float(np.asarray(result[name])[-1])
+
+
+# ----------------------------------------------------------------------------- reference runs (Python)
+@lru_cache(maxsize=None)
+def lumped_reference():
+    from drillstring.friction import BitRockFriction
+    from drillstring.geometry import paper_string
+    from drillstring.lumped import LumpedParameters
+    from drillstring.profiles import Ramp
+    from drillstring.reference import simulate_lumped_reference
+
+    return simulate_lumped_reference(LumpedParameters.from_geometry(paper_string()), BitRockFriction(),
+                                     Ramp(7.33), 40000.0, 110.0)
+
+
+@lru_cache(maxsize=None)
+def core_fe_run(n_pipe: int, n_collar: int, friction_speed: str = "slip_rate", ramp: float = 10.0):
+    from drillstring.damping import Rayleigh
+    from drillstring.fe import fe_system
+    from drillstring.friction import BitRockFriction
+    from drillstring.geometry import paper_string
+    from drillstring.profiles import Ramp, constant
+    from drillstring.simulate import run_profile
+    from drillstring.stepper import Stepper
+
+    system = fe_system(paper_string(n_pipe, n_collar), Rayleigh.from_ratio(0.03), mass="lumped")
+    return run_profile(Stepper(system, BitRockFriction(friction_speed=friction_speed)), Ramp(7.33, ramp),
+                       constant(40000.0), 110.0)
+
+
+# ----------------------------------------------------------------------------- static checks
+@pytest.mark.parametrize("path", MO_FILES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_file_validates_without_diagnostics(path):
+    diags = rumoca.validate(str(path))
+    assert diags == [], [(d.level, d.message, d.line) for d in diags]
+
+
+def test_validate_reports_errors():
+    """validate is not a no-op: a syntax error gives a diagnostic."""
+    assert rumoca.validate_source("model A Real x equation der(x) = 1; end A;", model="A")
+
+
+NON_PARTIAL = [c[0] for c in ALL_CLASSES if c[1] in ("model", "block") and not c[2]]
+PARTIAL = [c[0] for c in ALL_CLASSES if c[2]]
+# Real variables whose unit is deliberately open: generic signal blocks, and the decay law's gamma
+# and speed, whose unit depends on frictionSpeed (s/rad or s/m; rad/s or m/s)
+UNITLESS_OK = re.compile(r"(^|\.)(k|y|height|offset|gamma|v)$")
+UNITLESS_BLOCKS = ("Sources.Constant", "Sources.Ramp")
+
+
+def test_class_inventory():
+    kinds = {c[0].split(".")[1] for c in ALL_CLASSES}
+    for pkg in ("UsersGuide", "Interfaces", "Components", "DrillStrings", "FMUs", "Examples", "Validation"):
+        assert pkg in kinds
+    assert "DrillStringDynamics.Interfaces.PartialFriction" in PARTIAL
+    assert len(NON_PARTIAL) >= 20
+
+
+# large by default (64 + 32 elements): the flat-model inventory (to_dict) of these is checked on a
+# small mesh of the same class, which has the same declarations
+SMALL_MESH = {
+    "DrillStringDynamics.DrillStrings.FEString": "nPipe=2, nCollar=1",
+    "DrillStringDynamics.Examples.FEString733": "nPipe=2, nCollar=1",
+    "DrillStringDynamics.Validation.FEString733Reference": "nPipe=2, nCollar=1",
+    "DrillStringDynamics.FMUs.DrillString": "pipe_elements=2, collar_elements=1",
+}
+
+
+@pytest.mark.parametrize("name", NON_PARTIAL)
+def test_model_compiles_and_is_balanced(name):
+    """Compiling to the DAE already rejects an unbalanced model (rumoca raises 'unbalanced model:
+    n equations, m unknowns'); structure() then matches equations to unknowns (BLT). The matching
+    costs about 20 s for the 64 + 32 element string, so for the models that default to that mesh
+    it runs on a small mesh of the same class (the DAE of the default mesh is still built)."""
+    model = compiled(name)
+    assert model.summary().startswith(name)
+    if name in SMALL_MESH:
+        model = harness(f"  extends {name}({SMALL_MESH[name]});", name="Small")
+    st = model.structure()
+    assert st.is_balanced, (st.n_equations, st.n_unknowns)
+    assert st.n_equations == st.n_unknowns > 0
+    if any(f".{p}." in name for p in ("Examples", "Validation", "FMUs")):
+        # complete systems: every equation matched to an unknown (a component on its own, e.g. a
+        # spring with two free flanges, is balanced but singular, as in any Modelica tool)
+        assert st.is_matched
+
+
+@pytest.mark.parametrize("name", NON_PARTIAL)
+def test_every_variable_has_description_and_unit(name):
+    if name in SMALL_MESH:
+        model = harness(f"  extends {name}({SMALL_MESH[name]});", name="Small")
+        assert model.structure().is_balanced
+    else:
+        model = compiled(name)
+    flat = model.to_dict("flat")
+    types = flat["variable_type_names"]
+    missing_desc, missing_unit = [], []
+    for vname, info in flat["variables"].items():
+        if not info.get("description"):
+            missing_desc.append(vname)
+        if types.get(vname) == "Real" and not info.get("unit") and not UNITLESS_OK.search(vname) \
+                and not name.endswith(UNITLESS_BLOCKS):
+            missing_unit.append(vname)
+    assert len(flat["variables"]) > 0
+    assert not missing_desc, f"variables without description: {missing_desc[:10]}"
+    assert not missing_unit, f"Real variables without unit: {missing_unit[:10]}"
+
+
+def test_partial_friction_modes():
+    flat = compiled("DrillStringDynamics.Components.BitRockFriction").to_dict("flat")
+    consts = {k: v["binding"]["Literal"]["value"]["Integer"] for k, v in flat["variables"].items()
+              if k in ("Backward", "Stuck", "Forward")}
+    assert consts == {"Backward": -1, "Stuck": 0, "Forward": 1}
+
+
+# ----------------------------------------------------------------------------- FMU interfaces
+FMU_INTERFACES = {
+    "DrillStringDynamics.FMUs.DrillString": (
+        {"rotary_speed": "rad/s", "wob": "N"},
+        {"bit_speed": "rad/s", "bit_torque": "N.m", "surface_torque": "N.m", "twist": "rad"}),
+    "DrillStringDynamics.FMUs.DrillStringLumped": (
+        {"rotary_speed": "rad/s", "wob": "N"},
+        {"bit_speed": "rad/s", "bit_torque": "N.m", "surface_torque": "N.m", "twist": "rad"}),
+    "DrillStringDynamics.FMUs.TopDrive": (
+        {"speed_setpoint": "rad/s", "load_torque": "N.m"},
+        {"rotary_speed": "rad/s", "motor_torque": "N.m", "setpoint_error": "rad/s"}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FMU_INTERFACES))
+def test_fmu_wrapper_interface(name):
+    model = compiled(name)
+    ins, outs = FMU_INTERFACES[name]
+    assert sorted(model.inputs.names) == sorted(ins)
+    for v in model.inputs:
+        assert v.unit == ins[v.name]
+    real_outs = {v.name: v.unit for v in model.outputs}
+    for k, unit in outs.items():
+        assert real_outs.get(k) == unit, (k, real_outs.get(k))
+    extra = set(real_outs) - set(outs) - {"bit_mode"}
+    assert not extra, extra
+
+
+def test_fmu_wrapper_names_match_pythonfmu_sources():
+    """The Modelica wrappers use the variable names the pythonfmu slaves declare."""
+    src = Path(__file__).resolve().parents[1] / "fmu_src" / "fmus"
+    if not src.is_dir():
+        pytest.skip("pythonfmu sources not present")
+    text = "".join(p.read_text(encoding="utf-8") for p in src.glob("*.py"))
+    for ins, outs in FMU_INTERFACES.values():
+        for n in [*ins, *outs]:
+            assert re.search(rf"\"{n}\"", text), n
+
+
+# ----------------------------------------------------------------------------- lumped Fig. 6
+@lru_cache(maxsize=None)
+def lumped_example():
+    return simulate(compiled("DrillStringDynamics.Examples.LumpedFig6"), 110.0)
+
+
+def test_lumped_fig6_matches_python_reference():
+    ref = lumped_reference()
+    mr = bit_metrics(ref.time, ref.data["bit_speed"], ref.data["bit_mode"])
+    mm = metrics(lumped_example(), "string.bit.w", "bitRock.mode")
+    assert mr["stick_slip"] and mm["stick_slip"]
+    for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction"):
+        assert rel(mm[key], mr[key]) <= RTOL, (key, mm[key], mr[key])
+    assert mm["stick_events"] == mr["stick_events"]
+
+
+def test_lumped_fig6_true_stick_state():
+    """While the bit is stuck its speed is zero (to the event tolerance) and the torque on bit is
+    within the static cone |T_b| <= T0; at break-away it reaches T0 = mu_s R_b W."""
+    r = lumped_example()
+    mode = np.rint(np.asarray(r["bitRock.mode"]))
+    w = np.asarray(r["string.bit.w"])
+    tau = np.asarray(r["bitRock.tau"])
+    t0 = 0.8 * 0.1555 * 40000.0
+    stuck = mode == 0
+    assert stuck.mean() > 0.1
+    assert np.max(np.abs(w[stuck])) < 1e-8
+    assert np.max(np.abs(tau[stuck])) <= t0 * (1 + 1e-9)
+    assert np.max(np.abs(tau[stuck])) > 0.99 * t0
+    sliding = mode == 1
+    assert np.all(w[sliding] >= -1e-8)
+
+
+def test_lumped_table3_parameters():
+    """The string derives Table 3 from the geometry (checked against the core's derivation)."""
+    from drillstring.geometry import paper_string
+    from drillstring.lumped import LumpedParameters
+
+    lp = LumpedParameters.from_geometry(paper_string())
+    body = ("  DrillStringDynamics.DrillStrings.LumpedFiveDOF s;\n"
+            "  Real J_p = s.J_p; Real J_b = s.J_b; Real k_p = s.k_p; Real c_p = s.c_p; Real c_b = s.c_b;\n"
+            "  DrillStringDynamics.Components.Fixed f;\nequation\n  connect(f.flange, s.flange_top);")
+    r = simulate(harness(body), 0.1, dt=0.05)
+    for key in ("J_p", "J_b", "k_p", "c_p", "c_b"):
+        assert rel(final(r, key), getattr(lp, key)) < 1e-12, key
+
+
+def test_stored_lumped_reference_series():
+    """The stored reference series (Resources/Reference/LumpedFig6.csv) is a live reference run,
+    and the Modelica bit speed follows it."""
+    data = np.loadtxt(LIB / "Resources" / "Reference" / "LumpedFig6.csv", delimiter=",", skiprows=1)
+    ref = lumped_reference()
+    t = data[:, 0]
+    assert np.max(np.abs(np.interp(t, ref.time, ref.data["bit_speed"]) - data[:, 1])) < 1e-6
+    r = lumped_example()
+    w = np.interp(t, np.asarray(r.time), np.asarray(r["string.bit.w"]))
+    m = t >= 10.0
+    rms = math.sqrt(np.mean((w[m] - data[m, 1]) ** 2))
+    assert rms <= RTOL * np.max(data[:, 1]), rms
+
+
+# ----------------------------------------------------------------------------- FE case 7.33 rad/s
+def fe_example(n_pipe: int, n_collar: int):
+    body = (f"  extends DrillStringDynamics.Examples.FEString733(nPipe={n_pipe}, nCollar={n_collar});")
+    return simulate(harness(body, name=f"FE{n_pipe}x{n_collar}"), 110.0)
+
+
+@pytest.mark.parametrize("mesh", [(16, 8), (64, 32)], ids=["16+8", "64+32"])
+def test_fe_example_matches_core_same_discretisation(mesh):
+    r = fe_example(*mesh)
+    n = sum(mesh)
+    mm = metrics(r, f"string.node[{n}].w", "bitRock.mode")
+    run = core_fe_run(*mesh)
+    mc = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"])
+    assert mm["stick_slip"] and mc["stick_slip"]
+    for key in ("bit_speed_peak", "stick_slip_period"):
+        assert rel(mm[key], mc[key]) <= RTOL, (key, mm[key], mc[key])
+    assert rel(mm["stuck_fraction"], mc["stuck_fraction"]) <= RTOL
+    # the top node follows the 10 s ramp to 7.33 rad/s
+    tg, wtop = uniform(r, "string.top.w", 110.0)
+    assert abs(wtop[tg == 5.0][0] - 7.33 / 2) < 1e-6 and abs(wtop[-1] - 7.33) < 1e-6
+
+
+def test_fe_example_default_is_paper_mesh():
+    text = (LIB / "Examples" / "FEString733.mo").read_text(encoding="ascii")
+    assert re.search(r"Integer nPipe = 64", text) and re.search(r"Integer nCollar = 32", text)
+
+
+# ----------------------------------------------------------------------------- natural frequencies
+def model_matrices(n_pipe: int, n_collar: int):
+    """Nodal inertias and element stiffnesses as the Modelica model computes them."""
+    body = (f"  extends DrillStringDynamics.Validation.FEModes(nPipe={n_pipe}, nCollar={n_collar});")
+    r = simulate(harness(body, name=f"Modes{n_pipe}x{n_collar}"), 0.02, dt=0.01)
+    n = n_pipe + n_collar
+    J = np.array([final(r, f"J_node[{i}]") for i in range(1, n + 2)])
+    k = np.array([final(r, f"k_element[{i}]") for i in range(1, n + 1)])
+    return J, k
+
+
+@pytest.mark.parametrize("mesh", [(16, 8), (64, 32)], ids=["16+8", "64+32"])
+def test_natural_frequencies_match_core_modal_analysis(mesh):
+    from scipy.linalg import eigh
+
+    from drillstring.fe import fe_system
+    from drillstring.geometry import paper_string
+    from drillstring.modal import fe_frequencies
+
+    J, k = model_matrices(*mesh)
+    n = k.size
+    K = np.zeros((n + 1, n + 1))
+    for e in range(n):
+        K[e:e + 2, e:e + 2] += k[e] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    w_model = np.sqrt(eigh(K[1:, 1:], np.diag(J[1:]), eigvals_only=True)[:10])  # top clamped
+    w_core = fe_frequencies(fe_system(paper_string(*mesh), None, mass="lumped"), 10)
+    assert np.max(np.abs(w_model / w_core - 1.0)) < 1e-9
+    system = fe_system(paper_string(*mesh), None, mass="lumped")
+    assert np.allclose(J, system.m_diag, rtol=1e-12) and np.allclose(k, system.k_el, rtol=1e-12)
+
+
+def test_first_mode_from_free_vibration():
+    from drillstring.fe import fe_system
+    from drillstring.geometry import paper_string
+    from drillstring.modal import fe_frequencies
+
+    r = simulate(compiled("DrillStringDynamics.Validation.FEModes"), 40.0, dt=0.01)
+    f1 = final(r, "f1")
+    f1_core = fe_frequencies(fe_system(paper_string(16, 8), None, mass="lumped"), 1)[0] / (2 * math.pi)
+    assert final(r, "crossings") >= 5
+    assert rel(f1, f1_core) <= 1e-3, (f1, f1_core)
+    assert final(r, "passed") == 1.0
+
+
+# ----------------------------------------------------------------------------- top drive
+def core_topdrive_string(n_pipe=16, n_collar=8):
+    from drillstring.damping import Rayleigh
+    from drillstring.fe import fe_system
+    from drillstring.friction import BitRockFriction
+    from drillstring.geometry import paper_string
+    from drillstring.profiles import Ramp, constant
+    from drillstring.simulate import run_profile
+    from drillstring.stepper import Stepper
+    from drillstring.topdrive import TopDriveParams
+
+    system = fe_system(paper_string(n_pipe, n_collar), Rayleigh.from_ratio(0.03), mass="lumped")
+    st = Stepper(system, BitRockFriction(), topdrive=TopDriveParams(mode="stiff"))
+    return run_profile(st, Ramp(7.33, 10.0), constant(40000.0), 110.0)
+
+
+def test_topdrive_string_settles_on_setpoint():
+    r = simulate(compiled("DrillStringDynamics.Examples.TopDriveString"), 110.0)
+    tg, w = uniform(r, "topDrive.w", 110.0)
+    _, w_ref = uniform(r, "topDrive.w_ref", 110.0)
+    steady = tg >= 100.0
+    assert abs(np.mean(w[steady]) - 7.33) <= 1e-3 * 7.33
+    assert np.max(np.abs(w[steady] - w_ref[steady])) <= 2e-3 * 7.33
+    run = core_topdrive_string()
+    wc = run.data["rotary_speed"][run.time >= 100.0]
+    assert abs(np.mean(w[steady]) - np.mean(wc)) <= 1e-3 * 7.33
+    # no stick-slip at the end (steady sliding, as in the core)
+    _, mode = uniform(r, "bitRock.mode", 110.0, hold=True)
+    assert np.all(mode[tg >= 70.0] == 1) and np.all(run.data["bit_mode"][run.time >= 70.0] == 1)
+
+
+def test_topdrive_fmu_limit_and_antiwindup_match_core():
+    """TopDrive wrapper from rest to 7.33 rad/s against a 5 kN.m load: the torque command saturates
+    at the limit, the clamping anti-windup keeps the overshoot small, and the speed trace follows
+    the core's top drive."""
+    from drillstring.stepper import Stepper
+    from drillstring.topdrive import TopDriveParams, topdrive_system
+
+    body = ("  DrillStringDynamics.FMUs.TopDrive fmu;\nequation\n"
+            "  fmu.speed_setpoint = 7.33;\n  fmu.load_torque = 5000;")
+    r = simulate(harness(body), 20.0, dt=0.0125)
+    tg, w = uniform(r, "fmu.rotary_speed", 20.0)
+    _, tm = uniform(r, "fmu.motor_torque", 20.0)
+    _, err = uniform(r, "fmu.setpoint_error", 20.0)
+    params = TopDriveParams()
+    st = Stepper(topdrive_system(params), None, topdrive=params)
+    wc, tmc = [st.rotary_speed], [st.motor_torque]
+    for _ in range(tg.size - 1):
+        st.advance(25, speed_setpoint=7.33, load_torque=5000.0)
+        wc.append(st.rotary_speed)
+        tmc.append(st.motor_torque)
+    wc, tmc = np.array(wc), np.array(tmc)
+    assert np.max(tm) <= params.torque_limit * (1 + 1e-6)
+    assert np.max(tm) >= params.torque_limit * (1 - 1e-3)          # the limit is reached
+    assert np.max(np.abs(w - wc)) <= RTOL * 7.33
+    assert rel(np.max(w), np.max(wc)) <= RTOL                      # same (small) overshoot
+    assert np.max(w) < 7.33 * 1.05
+    assert abs(w[-1] - 7.33) < 1e-4 and abs(err[-1]) < 1e-4 and rel(tm[-1], 5000.0) < 1e-4
+
+
+# ----------------------------------------------------------------------------- FMU wrappers run
+def test_lumped_fmu_wrapper_reproduces_example():
+    body = ("  DrillStringDynamics.FMUs.DrillStringLumped fmu;\nequation\n"
+            "  fmu.rotary_speed = 7.33;\n  fmu.wob = 40000;")
+    r = simulate(harness(body), 110.0)
+    mf = metrics(r, "fmu.bit_speed", "fmu.bit_mode")
+    me = metrics(lumped_example(), "string.bit.w", "bitRock.mode")
+    for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction"):
+        assert rel(mf[key], me[key]) < 1e-6, key
+    # surface torque = k_p (phi_r - phi_1) > 0 while drilling; twist = top - bit angle
+    ref = lumped_reference()
+    _, ts = uniform(r, "fmu.surface_torque", 110.0)
+    assert rel(np.mean(ts[880:]), np.mean(ref.data["surface_torque"][880:])) <= RTOL
+
+
+@pytest.mark.slow
+def test_fe_fmu_wrapper_against_core():
+    """DrillString wrapper (64 + 32, input followed with a 0.5 ms lag) against the core's FE run
+    with the speed applied at once (pythonfmu DrillString with lumped_mass = true)."""
+    body = ("  DrillStringDynamics.FMUs.DrillString fmu(friction_speed=1);\nequation\n"
+            "  fmu.rotary_speed = 7.33;\n  fmu.wob = 40000;")
+    r = simulate(harness(body), 110.0)
+    mf = metrics(r, "fmu.bit_speed", "fmu.bit_mode")
+    run = core_fe_run(64, 32, "slip_rate", 0.0)
+    mc = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"])
+    for key in ("bit_speed_peak", "stick_slip_period"):
+        assert rel(mf[key], mc[key]) <= RTOL, (key, mf[key], mc[key])
+
+
+# ----------------------------------------------------------------------------- validation models
+@pytest.mark.parametrize("name,t_end", [("LumpedFig6Reference", 110.0), ("FEModes", 40.0)])
+def test_validation_model_passes(name, t_end):
+    r = simulate(compiled(f"DrillStringDynamics.Validation.{name}"), t_end)
+    assert final(r, "passed") == 1.0
+
+
+@pytest.mark.slow
+def test_validation_fe_reference_passes():
+    r = simulate(compiled("DrillStringDynamics.Validation.FEString733Reference"), 110.0)
+    assert final(r, "passed") == 1.0
+    assert final(r, "stats.stickEvents") >= 5
+
+
+def test_validation_statistics_agree_with_protocol():
+    """The online (event) figures of StickSlipStatistics agree with the sampled protocol."""
+    r = simulate(compiled("DrillStringDynamics.Validation.LumpedFig6Reference"), 110.0)
+    mm = metrics(r, "string.bit.w", "bitRock.mode")
+    assert rel(final(r, "stats.peak"), mm["bit_speed_peak"]) < 1e-3
+    assert rel(final(r, "stats.period"), mm["stick_slip_period"]) < 1e-2
+    assert rel(final(r, "stats.stuckFraction"), mm["stuck_fraction"]) < 1e-2
+    assert final(r, "stats.stickEvents") == mm["stick_events"]
+
+
+def test_stored_references_are_current():
+    """The reference values stored in the Validation models agree with a live run of the core."""
+    script = ROOT / "scripts" / "make_reference.py"
+    out = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.stdout.count(" ok") == 7
