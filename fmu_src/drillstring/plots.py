@@ -64,7 +64,7 @@ def _phase(ax, result, which):
     ax.plot(w[m], acc[m], lw=0.6)
     ax.set_xlabel("angular speed [rad/s]")
     ax.set_ylabel("angular acceleration [rad/s²]")
-    ax.set_title(f"phase plane ({_label(which, d)}, t >= {lo:g} s)", fontsize=8)
+    ax.set_title(f"{result.case.name}: phase plane ({_label(which, d)}, t >= {lo:g} s)", fontsize=8)
 
 
 def _spectrum(ax, result, which, fn):
@@ -77,7 +77,7 @@ def _spectrum(ax, result, which, fn):
     ax.set_xlim(0, F_MAX)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("normalised amplitude")
-    ax.set_title(f"spectrum ({_label(which, d)}), f_D = {fd:.2f} Hz", fontsize=8)
+    ax.set_title(f"{result.case.name}: spectrum ({_label(which, d)}), f_D = {fd:.2f} Hz", fontsize=8)
 
 
 def case_plot(result, out: Path, fn) -> Path:
