@@ -138,14 +138,41 @@ def test_fmu_parameters_cover_the_case():
     assert soft["soft_mode"] is True and soft["gains_from_mode"] is True and soft["inertia"] == 2900.0
 
 
-def test_fmu_engine_gives_the_cores_analysis(tmp_path):
+@pytest.fixture(scope="module")
+def fmu_root(tmp_path_factory):
+    """A private FMU folder (the 16 + 8 build goes to <root>/16x8 on first use, about 15 s)."""
+    return tmp_path_factory.mktemp("fmus")
+
+
+def test_topdrive_drive_core(tmp_path):
+    sc = load_scenario(DATA / "short_topdrive.toml")
+    res = study_mod.run_study(sc, tmp_path, progress=False, plots=False)
+    r = res.results[0]
+    assert r.ok, r.error
+    top = r.analysis["points"][0]
+    assert top["distance_above_bit_m"] == 2150.0 and top["mean"] == pytest.approx(6.3, rel=0.02)
+    header = (tmp_path / f"{r.case.name}.csv").read_text().splitlines()[0]
+    assert '"motor_torque"' in header and '"speed_setpoint"' in header
+
+
+def test_topdrive_drive_fmu_matches_core(fmu_root):
+    """TopDrive.fmu + DrillString.fmu (Gauss-Seidel, 2.5 ms) against the monolithic core run."""
+    a = study_mod.run_case(load_scenario(DATA / "short_topdrive.toml").cases[0])
+    b = study_mod.run_case(load_scenario(DATA / "short_topdrive.toml", engine="fmu").cases[0], fmu_root=fmu_root)
+    assert b.ok, b.error
+    np.testing.assert_allclose(b.run.speed_at(0.0), a.run.speed_at(0.0), atol=0.05 * 6.3)
+    for p, q in zip(a.analysis["points"], b.analysis["points"]):
+        assert q["mean"] == pytest.approx(p["mean"], rel=5e-3)
+
+
+def test_fmu_engine_gives_the_cores_analysis(fmu_root):
     """The product's default engine: DrillString.fmu under the fmpy master against the core, same
-    cases (builds 16 + 8 FMUs into a temporary folder, about 15 s)."""
+    cases."""
     sc_core = load_scenario(DATA / "short.toml", engine="core")
     sc_fmu = load_scenario(DATA / "short.toml", engine="fmu")
     for name in ("stick", "slide"):
         a = study_mod.run_case(sc_core.case(name)).analysis
-        r = study_mod.run_case(sc_fmu.case(name), fmu_root=tmp_path)
+        r = study_mod.run_case(sc_fmu.case(name), fmu_root=fmu_root)
         assert r.ok, r.error
         b = r.analysis
         assert b["bit"]["stick_slip"] == a["bit"]["stick_slip"]
