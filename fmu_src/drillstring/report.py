@@ -86,6 +86,16 @@ def _cell(text) -> str:
     return " ".join(str(text).split()).replace("|", "/")
 
 
+def _column_label(paper, col) -> str:
+    if paper == "table4":
+        return f"Ω_r {col} rad/s"
+    if paper == "table5":
+        return f"W {float(col) / 1e3:g} kN"
+    if paper == "table7":
+        return f"ξ {col}"
+    return str(col)
+
+
 def _verdict(b):
     return "-" if b is None else ("stick-slip" if b else "no stick-slip")
 
@@ -189,8 +199,8 @@ def write_report(study, path) -> Path:
             add(f"Friction decay on the {'bit angular speed' if fs == 'angular' else 'slip rate R_b |ω_b|'} "
                 f"(`friction_speed = \"{fs}\"`); mean angular speed [rad/s], paper / ours / ours - paper:")
             add("")
-            add("| distance above bit [m] | " + " | ".join(f"{refs[r.case.name]['column']}: paper | ours | diff"
-                                                       for r in rs) + " |")
+            add("| distance above bit [m] | " + " | ".join(f"{_column_label(sc.paper, refs[r.case.name]['column'])}: "
+                                                       f"paper | ours | diff" for r in rs) + " |")
             add("|---|" + "---|---|---|" * len(rs))
             worst = {}
             for d in dist:
