@@ -492,3 +492,35 @@ def test_stored_references_are_current():
     out = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr
     assert out.stdout.count(" ok") == 7
+
+
+# ----------------------------------------------------------------------------- known rumoca limitations
+# The minimal reproductions of docs/modelica.md. They are expected to fail with rumoca 0.10.2; when
+# one starts to compile (strict xfail turns into a failure) the workaround it names can be reverted.
+LIMITATIONS = {
+    "integer-array-structural-parameter (FEString uses scalar element counts)": (
+        "model R1\n  parameter Integer n[2] = {2, 3};\n  parameter Integer N = n[1];\n"
+        "  Real x[N](each start = 1, each fixed = true);\nequation\n"
+        "  for i in 1:N loop der(x[i]) = -x[i]; end for;\nend R1;\n", "R1"),
+    "scalar-times-array-modifier (FEString uses an array comprehension)": (
+        "package P2\n  model D parameter Real d = 1; Real x(start=1, fixed=true); equation der(x) = -d*x; end D;\n"
+        "  model R2 parameter Real b = 2; parameter Real k[3] = {1, 2, 3}; D m[3](d = b*k); end R2;\nend P2;\n",
+        "P2.R2"),
+}
+
+
+@pytest.mark.xfail(strict=True, raises=rumoca.RumocaError, reason="rumoca 0.10.2 limitation")
+@pytest.mark.parametrize("key", sorted(LIMITATIONS))
+def test_rumoca_limitation_still_present(key):
+    src, name = LIMITATIONS[key]
+    rumoca.Session().loads(src, model=name)
+
+
+def test_rumoca_limitation_workarounds_compile():
+    """The equivalent forms the library uses compile and give the intended values."""
+    src = ("package P3\n  model D parameter Real d = 1; Real x(start=1, fixed=true); equation der(x) = -d*x; end D;\n"
+           "  model W parameter Real b = 2; parameter Real k[3] = {1, 2, 3};\n"
+           "    D m[3](d = {b*k[i] for i in 1:3});\n  end W;\nend P3;\n")
+    r = simulate(rumoca.Session().loads(src, model="P3.W"), 0.5, dt=0.25)
+    for i, k in enumerate((1.0, 2.0, 3.0), 1):
+        assert abs(final(r, f"m[{i}].x") - math.exp(-2.0 * k * 0.5)) < 1e-4
