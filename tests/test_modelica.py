@@ -257,6 +257,23 @@ def test_lumped_fig6_matches_python_reference():
     assert mm["stick_events"] == mr["stick_events"]
 
 
+def test_lumped_fig6_matches_core_stepper():
+    """The same case on the core's fixed-step stepper (lumped ChainSystem, h = 0.5 ms)."""
+    from drillstring.friction import BitRockFriction
+    from drillstring.geometry import paper_string
+    from drillstring.lumped import LumpedParameters
+    from drillstring.profiles import Ramp, constant
+    from drillstring.simulate import run_profile
+    from drillstring.stepper import Stepper
+
+    system = LumpedParameters.from_geometry(paper_string()).system()
+    run = run_profile(Stepper(system, BitRockFriction()), Ramp(7.33), constant(40000.0), 110.0)
+    mc = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"])
+    mm = metrics(lumped_example(), "string.bit.w", "bitRock.mode")
+    for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction"):
+        assert rel(mm[key], mc[key]) <= RTOL, (key, mm[key], mc[key])
+
+
 def test_lumped_fig6_true_stick_state():
     """While the bit is stuck its speed is zero (to the event tolerance) and the torque on bit is
     within the static cone |T_b| <= T0; at break-away it reaches T0 = mu_s R_b W."""
@@ -322,6 +339,22 @@ def test_fe_example_matches_core_same_discretisation(mesh):
     # the top node follows the 10 s ramp to 7.33 rad/s
     tg, wtop = uniform(r, "string.top.w", 110.0)
     assert abs(wtop[tg == 5.0][0] - 7.33 / 2) < 1e-6 and abs(wtop[-1] - 7.33) < 1e-6
+
+
+def test_fe_angular_friction_ramp_ends_sliding_like_core():
+    """With the decay on the angular speed (Eq. 2 as printed) the ramped FE string at 7.33 rad/s
+    settles on steady sliding, in the Modelica model as in the core (the bistability of this case)."""
+    body = ("  extends DrillStringDynamics.Examples.FEString733(nPipe=16, nCollar=8,\n"
+            "    bitRock(frictionSpeed=DrillStringDynamics.Units.FrictionSpeed.Angular));")
+    r = simulate(harness(body, name="FEAngular"), 110.0)
+    mm = metrics(r, "string.node[24].w", "bitRock.mode")
+    run = core_fe_run(16, 8, "angular", 10.0)
+    mc = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"])
+    assert not mm["stick_slip"] and not mc["stick_slip"]
+    tg, w = uniform(r, "string.node[24].w", 110.0)
+    wc = run.data["bit_speed"]
+    steady = tg >= 70.0
+    assert np.max(np.abs(w[steady] - wc[steady])) <= RTOL * 7.33
 
 
 def test_fe_example_default_is_paper_mesh():
@@ -431,6 +464,19 @@ def test_topdrive_fmu_limit_and_antiwindup_match_core():
     assert rel(np.max(w), np.max(wc)) <= RTOL                      # same (small) overshoot
     assert np.max(w) < 7.33 * 1.05
     assert abs(w[-1] - 7.33) < 1e-4 and abs(err[-1]) < 1e-4 and rel(tm[-1], 5000.0) < 1e-4
+
+
+@pytest.mark.parametrize("soft", [False, True], ids=["stiff", "soft"])
+def test_topdrive_gains_match_core_tuning(soft):
+    from drillstring.topdrive import TopDriveParams
+
+    body = (f"  DrillStringDynamics.FMUs.TopDrive fmu(soft_mode={'true' if soft else 'false'});\n"
+            "  Real kp = fmu.topDrive.kp \"gain in use\";\n  Real ki = fmu.topDrive.ki \"gain in use\";\n"
+            "equation\n  fmu.speed_setpoint = 0;\n  fmu.load_torque = 0;")
+    r = simulate(harness(body), 0.02, dt=0.01)
+    gains = TopDriveParams(mode="soft" if soft else "stiff").gains()
+    assert rel(final(r, "kp"), gains["kp"]) < 1e-9
+    assert rel(final(r, "ki"), gains["ki"]) < 1e-9
 
 
 # ----------------------------------------------------------------------------- FMU wrappers run
