@@ -11,7 +11,10 @@ Other work on the machine slows the 2-worker run more than the 1-worker one (it 
 so the speedup measured on a busy machine understates the scaling; the load average at the start is
 printed with the figures.
 
-Last line: JSON with runs, wall_1_worker_s, wall_2_workers_s, speedup, runs_per_minute (2 workers).
+Last line: JSON with runs, wall_1_worker_s, wall_2_workers_s, speedup, runs_per_minute (2 workers),
+and run_time_ratio_2_vs_1 (mean run time with 2 workers over that with 1: 1.0 on an idle machine,
+about 2 when other work holds a core) and worker_busy_fraction_2 (share of the 2-worker wall time the
+workers spent in runs: what scheduling, Parquet and plotting leave).
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ DOC = {
     "geometry": {"pipe_elements": 256, "collar_elements": 128},
     "damping": {"xi": 0.03}, "friction": {"friction_speed": "angular"},
     "rotary_speed": {"ramp_time": 10.0}, "wob": {"value": 40000.0},
+    "map": {"paper_runs": False},   # exactly the 16 grid runs
     "sweep": {"rotary_speed": {"value": [2.09, 5.24, 7.33, 11.52]},
               "wob": {"value": [10000.0, 30000.0, 40000.0, 50000.0]}},
 }
@@ -70,9 +74,15 @@ def main() -> int:
     print(f"metrics identical with 1 and 2 workers: {same}; load average at start {load[0]:.2f} "
           f"on {os.cpu_count()} cores")
     speedup = one["wall_s"] / two["wall_s"]
+    # under CPU contention every run gets slower with 2 workers; these separate it from overhead
+    slowdown = (two["run_time_sum_s"] / two["runs"]) / (one["run_time_sum_s"] / one["runs"])
+    busy = two["run_time_sum_s"] / (two["workers"] * two["wall_s"])
+    print(f"mean run time with 2 workers / with 1: {slowdown:.2f} (1.00 on an idle machine); "
+          f"workers busy {100 * busy:.0f} % of the 2-worker wall time (the rest is scheduling, I/O, outputs)")
     out = {"runs": two["runs"], "wall_1_worker_s": round(one["wall_s"], 3), "wall_2_workers_s": round(two["wall_s"], 3),
            "speedup": round(speedup, 3), "runs_per_minute": round(60.0 * two["runs"] / two["wall_s"], 1),
-           "cores": os.cpu_count(), "load_average_1min_at_start": round(load[0], 2), "metrics_identical": same}
+           "cores": os.cpu_count(), "load_average_1min_at_start": round(load[0], 2), "metrics_identical": same,
+           "run_time_ratio_2_vs_1": round(slowdown, 3), "worker_busy_fraction_2": round(busy, 3)}
     print(json.dumps(out))
     return 0
 

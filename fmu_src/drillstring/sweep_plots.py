@@ -150,7 +150,7 @@ def hysteresis_png(rows, path, title="") -> Path | None:
         a2.set_ylabel("bit speed std [rad/s]")
         a1.set_title(label, fontsize=9)
     fig.suptitle(title or "hysteresis: each run starts from the previous run's final state", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)
