@@ -437,20 +437,21 @@ def test_topdrive_string_settles_on_setpoint():
     assert np.all(mode[tg >= 70.0] == 1) and np.all(run.data["bit_mode"][run.time >= 70.0] == 1)
 
 
-def test_topdrive_fmu_limit_and_antiwindup_match_core():
+@pytest.mark.parametrize("lag", [0.01, 0.0], ids=["lag10ms", "nolag"])
+def test_topdrive_fmu_limit_and_antiwindup_match_core(lag):
     """TopDrive wrapper from rest to 7.33 rad/s against a 5 kN.m load: the torque command saturates
     at the limit, the clamping anti-windup keeps the overshoot small, and the speed trace follows
     the core's top drive."""
     from drillstring.stepper import Stepper
     from drillstring.topdrive import TopDriveParams, topdrive_system
 
-    body = ("  DrillStringDynamics.FMUs.TopDrive fmu;\nequation\n"
+    body = (f"  DrillStringDynamics.FMUs.TopDrive fmu(lag={lag});\nequation\n"
             "  fmu.speed_setpoint = 7.33;\n  fmu.load_torque = 5000;")
     r = simulate(harness(body), 20.0, dt=0.0125)
     tg, w = uniform(r, "fmu.rotary_speed", 20.0)
     _, tm = uniform(r, "fmu.motor_torque", 20.0)
     _, err = uniform(r, "fmu.setpoint_error", 20.0)
-    params = TopDriveParams()
+    params = TopDriveParams(lag=lag)
     st = Stepper(topdrive_system(params), None, topdrive=params)
     wc, tmc = [st.rotary_speed], [st.motor_torque]
     for _ in range(tg.size - 1):

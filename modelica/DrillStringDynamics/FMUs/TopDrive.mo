@@ -8,7 +8,7 @@ model TopDrive "Top drive with signal interface: inputs speed_setpoint, load_tor
   parameter Units.RotationalDampingConstant kp = 58000 "Proportional gain (used when gains_from_mode = false)";
   parameter Units.IntegralGain ki = 232000 "Integral gain (used when gains_from_mode = false)";
   parameter Units.Torque torque_limit = 60000 "Maximum |motor torque| at the quill";
-  parameter Units.Time lag = 0.01 "Drive-torque time constant (> 0)";
+  parameter Units.Time lag = 0.01 "Drive-torque time constant (0: none)";
   parameter Units.TorsionalImpedance pipe_impedance = Constants.pi/32*(0.127^4 - 0.1086^4)*sqrt(7.96e10*7850) "Characteristic impedance zeta = I_p sqrt(G rho) of the drill pipe, the soft mode's kp";
   parameter Units.Frequency stick_slip_frequency = 0.178 "Stick-slip frequency f_s the soft tuning damps";
   parameter Units.AngularVelocity stiff_bandwidth = 20 "Speed-loop bandwidth w_c of the stiff tuning";
