@@ -55,7 +55,7 @@ def run_fmu(path: Path, dt: float, api: str = "low"):
     n = int(round(T_END / dt))
     vin = [vr["rotary_speed"], vr["wob"]]
     vout = [vr[name] for name in OUTPUTS]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     t = 0.0
     if api == "low":
         c = fmu.component
@@ -81,10 +81,10 @@ def run_fmu(path: Path, dt: float, api: str = "low"):
             do_step(t, dt)
             out = get_real(vout)
             t = t_next
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     fmu.terminate()
     fmu.freeInstance()
-    return wall, out
+    return wall, out, cpu
 
 
 def first_step_latency(path: Path, no_cache: bool) -> float:
@@ -132,11 +132,11 @@ def run_core(dt: float):
     st.reset()
     n = int(round(T_END / dt))
     advance = st.advance
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for k in range(n):
         advance(steps, omega((k + 1) * dt), WOB)
         out = [st.bit_speed, st.bit_torque, st.surface_torque, st.twist, st.node_speeds[49]]
-    return time.perf_counter() - start, out
+    return time.perf_counter() - start, out, time.process_time() - cpu
 
 
 def main(argv=None) -> int:
@@ -160,12 +160,17 @@ def main(argv=None) -> int:
         for k in [k for k in sys.modules if k == "drillstring" or k.startswith("drillstring.")]:
             del sys.modules[k]  # let the FMU load its embedded core (and shipped numba cache) first
 
-    fmu_10ms, out_fmu = run_fmu(path, 0.01)
+    # FMU and core runs interleaved, best of several each: other processes on the machine slow both
+    # alike; CPU times (process_time) are reported too, as they are insensitive to that load
+    fmu_runs, core_runs = [], []
+    for _ in range(6):
+        fmu_runs.append(run_fmu(path, 0.01))
+        core_runs.append(run_core(0.01))
+    fmu_10ms, out_fmu, fmu_cpu = min(fmu_runs, key=lambda r: r[0])
+    core_10ms, out_core, core_cpu = min(core_runs, key=lambda r: r[0])
+    fmu_cpu, core_cpu = min(r[2] for r in fmu_runs), min(r[2] for r in core_runs)
     fmu_1ms = min(run_fmu(path, 0.001)[0] for _ in range(2))
-    fmu_10ms = min([fmu_10ms] + [run_fmu(path, 0.01)[0] for _ in range(4)])
     fmu_10ms_high = min(run_fmu(path, 0.01, api="high")[0] for _ in range(3))
-    core_10ms, out_core = run_core(0.01)
-    core_10ms = min([core_10ms] + [run_core(0.01)[0] for _ in range(4)])
     same = all(abs(x - y) <= 1e-12 * max(1.0, abs(y)) for x, y in zip(out_fmu, out_core))
     steps = T_END / 0.01
     latency = first_step_latency(path, no_cache=False)
@@ -176,8 +181,9 @@ def main(argv=None) -> int:
     print(f"  same with fmpy's list-based setReal/getReal: {fmu_10ms_high:7.3f} s wall, "
           f"realtime factor {T_END / fmu_10ms_high:7.1f}, ratio {fmu_10ms_high / core_10ms:.3f}")
     print(f"core Stepper alone     110 s at 10 ms: {core_10ms:7.3f} s wall, realtime factor {T_END / core_10ms:7.1f}")
-    print(f"overhead ratio (FMU / core, 10 ms): {fmu_10ms / core_10ms:.3f}; per communication step: core "
-          f"{core_10ms / steps * 1e6:.1f} us, FMU machinery {(fmu_10ms - core_10ms) / steps * 1e6:.1f} us")
+    print(f"overhead ratio (FMU / core, 10 ms): {fmu_10ms / core_10ms:.3f} wall, {fmu_cpu / core_cpu:.3f} CPU time; "
+          f"per communication step: core {core_cpu / steps * 1e6:.1f} us, FMU machinery "
+          f"{(fmu_cpu - core_cpu) / steps * 1e6:.1f} us (CPU)")
     print(f"final outputs FMU == core: {same}; bit speed at 110 s {out_fmu[0]:.6f} rad/s")
     print(f"fresh interpreter, fmi2Instantiate -> end of the first fmi2DoStep: {latency:.3f} s with the shipped "
           f"numba cache, {latency_jit:.3f} s without it (JIT compile)")
@@ -185,6 +191,7 @@ def main(argv=None) -> int:
         "realtime_factor_1ms": round(T_END / fmu_1ms, 1),
         "realtime_factor_10ms": round(T_END / fmu_10ms, 1),
         "overhead_ratio": round(fmu_10ms / core_10ms, 3),
+        "overhead_ratio_cpu": round(fmu_cpu / core_cpu, 3),
         "overhead_ratio_list_api": round(fmu_10ms_high / core_10ms, 3),
         "fmu_wall_10ms_s": round(fmu_10ms, 4),
         "core_wall_10ms_s": round(core_10ms, 4),
