@@ -571,3 +571,50 @@ def test_rumoca_limitation_workarounds_compile():
     r = simulate(rumoca.Session().loads(src, model="P3.W"), 0.5, dt=0.25)
     for i, k in enumerate((1.0, 2.0, 3.0), 1):
         assert abs(final(r, f"m[{i}].x") - math.exp(-2.0 * k * 0.5)) < 1e-4
+
+
+def test_flanges_connect_to_msl_style_connectors():
+    """Plug compatibility: a stand-in for the MSL rotational package (its connector definitions:
+    Angle phi, flow Torque tau; input/output Real signals) connects to the library's flanges and
+    signal inputs, and the assembly gives the same run as Examples.LumpedFig6."""
+    src = '''
+package MSLStandIn "connectors as in Modelica.Mechanics.Rotational.Interfaces / Modelica.Blocks.Interfaces"
+  connector Flange_b "as Modelica.Mechanics.Rotational.Interfaces.Flange_b"
+    Real phi(quantity="Angle", unit="rad") "Absolute rotation angle of flange";
+    flow Real tau(quantity="Torque", unit="N.m") "Cut torque in the flange";
+  end Flange_b;
+  connector RealOutput = output Real "as Modelica.Blocks.Interfaces.RealOutput";
+  model ConstantSpeed "prescribed speed, as Modelica.Mechanics.Rotational.Sources.ConstantSpeed"
+    parameter Real w_fixed(unit="rad/s") = 7.33 "Fixed speed";
+    Flange_b flange "Driven flange";
+    Real phi(start=0, fixed=true) "Angle";
+  equation
+    der(phi) = w_fixed;
+    flange.phi = phi;
+  end ConstantSpeed;
+  block Constant "as Modelica.Blocks.Sources.Constant"
+    parameter Real k = 1 "Value";
+    RealOutput y "Output";
+  equation
+    y = k;
+  end Constant;
+end MSLStandIn;
+
+model MSLDriven
+  MSLStandIn.ConstantSpeed table(w_fixed=7.33);
+  MSLStandIn.Constant wob(k=40000);
+  DrillStringDynamics.DrillStrings.LumpedFiveDOF string;
+  DrillStringDynamics.Components.BitRockFriction bitRock;
+equation
+  connect(table.flange, string.flange_top);
+  connect(string.flange_bit, bitRock.flange);
+  connect(wob.y, bitRock.wob);
+end MSLDriven;
+'''
+    model = rumoca.Session(roots=[str(ROOT)]).loads(src, model="MSLDriven")
+    assert model.structure().is_balanced
+    r = simulate(model, 110.0)
+    mm = metrics(r, "string.bit.w", "bitRock.mode")
+    me = metrics(lumped_example(), "string.bit.w", "bitRock.mode")
+    for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction"):
+        assert rel(mm[key], me[key]) < 1e-6, key

@@ -15,6 +15,7 @@ compiler <b>rumoca 0.10.2</b> (Python API):</p>
     the Python core's modal analysis;</li>
 <li>Examples.TopDriveString: the quill speed settles on the set-point;</li>
 <li>the FMU wrappers: variable names and units, and their runs against the examples and the core.</li>
+<li>plug compatibility: connectors defined as in the MSL connect to the flanges and signal inputs.</li>
 </ul>
 <p>OpenModelica and Dymola were not available where the library was written; the library is standard
 Modelica 3.x and uses no tool-specific annotations.</p>
