@@ -302,11 +302,13 @@ See fmu.md.</p>
 
 # --------------------------------------------------------------------------------------------------
 
-def core_files(package_dir):
-    sys.path.insert(0, str(FMU_SRC))
-    from fmi_plumbing import core_files as files
+def _plumbing():
+    """The FMI plumbing module from the source tree (for its core digest helpers)."""
+    if str(FMU_SRC) not in sys.path:
+        sys.path.insert(0, str(FMU_SRC))
+    import fmi_plumbing
 
-    return files(package_dir)
+    return fmi_plumbing
 
 
 def build_one(model: str, out: Path, options: dict, loader: Path | None, env: dict, core_hash: str,
@@ -328,7 +330,7 @@ def build_one(model: str, out: Path, options: dict, loader: Path | None, env: di
     (stage / "build_options.json").write_text(json.dumps(options, indent=1))
     (stage / "python_env.txt").write_text("".join(f"{k}={v}\n" for k, v in env.items()))
     core_root = stage_core(stage, tag, snapshot)
-    write_core_manifest(core_root, core_hash, core_files(core_root / "drillstring"))
+    write_core_manifest(core_root, core_hash, _plumbing().core_files(core_root / "drillstring"))
     seconds = warm_up(stage, module, model)
 
     with _ModulesSwapped():
@@ -373,9 +375,7 @@ def build_one(model: str, out: Path, options: dict, loader: Path | None, env: di
 
 
 def build(out: Path, pipe_elements: int = 64, collar_elements: int = 32, only=None) -> list[Path]:
-    sys.path.insert(0, str(FMU_SRC))
-    from fmi_plumbing import core_digest
-
+    core_digest = _plumbing().core_digest
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if pipe_elements < 1 or collar_elements < 1:
