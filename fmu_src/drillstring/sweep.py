@@ -553,6 +553,19 @@ class ResultStore:
             p.unlink()
 
 
+def read_calls(out_dir) -> list:
+    """The log of the calls that executed runs (``<out_dir>/calls.jsonl``; a torn last line is skipped)."""
+    p = Path(out_dir) / "calls.jsonl"
+    out = []
+    if p.exists():
+        for line in p.read_text().splitlines():
+            try:
+                out.append(json.loads(line))
+            except json.JSONDecodeError:
+                pass
+    return out
+
+
 def read_runs(out_dir) -> list:
     """Rows of ``<out_dir>/runs.parquet`` as dicts (one per run id)."""
     return ResultStore(out_dir).rows()
@@ -684,6 +697,11 @@ def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers:
     if result.complete:
         store.compact()
     result.wall = time.perf_counter() - t_start
+    if result.executed:
+        with open(out / "calls.jsonl", "a") as f:
+            f.write(json.dumps({"finished_at": time.time(), "executed": len(result.executed),
+                                "already_done": len(result.skipped), "workers": result.workers,
+                                "wall_s": round(result.wall, 3), "stopped": result.stopped}) + "\n")
     if outputs and result.complete:
         from . import sweep_plots
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .sweep import (PAPER_ROTARY_SPEED_CASES, PAPER_WOB_CASES, hysteresis_band, hysteresis_curves,
-                    paper_case_rows, stability_grid)
+                    paper_case_rows, read_calls, stability_grid)
 
 AXIS_LABELS = {"rotary_speed.value": ("rotary speed [rad/s]", 1.0), "wob.value": ("WOB [kN]", 1e-3),
                "damping.xi": ("damping ratio xi [-]", 1.0)}
@@ -183,10 +183,15 @@ def summary_md(result, files) -> str:
     err = [r for r in rows if r["status"] == "error"]
     skip = [r for r in rows if r["status"] == "skipped"]
     c0 = sc.cases[0]
+    earlier = read_calls(result.out_dir)
+    if result.executed:
+        earlier = earlier[:-1]   # the last entry is this call
     lines = [f"# Sweep `{sw.name}`", "", sc.description or "", "",
              f"* runs: {len(sw.runs)} ({len(ok)} ok, {len(err)} failed, {len(skip)} skipped after a failed "
              f"predecessor); this call executed {len(result.executed)} on {result.workers} workers in "
              f"{result.wall:.1f} s wall",
+             *[f"* earlier call: {c['executed']} runs on {c['workers']} workers in {c['wall_s']:.1f} s wall"
+               + (" (stopped)" if c.get("stopped") else "") for c in earlier][-10:],
              f"* engine `{c0.engine}`, model `{c0.model}`, t_end {c0.t_end:g} s per run, internal step "
              f"{c0.internal_step * 1e3:g} ms, statistics window {list(c0.protocol.statistics_window)} s, "
              f"steady window {list(c0.protocol.steady_window)} s",
