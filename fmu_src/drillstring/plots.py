@@ -81,7 +81,8 @@ def _spectrum(ax, result, which, fn):
 
 
 def case_plot(result, out: Path, fn) -> Path:
-    fig, axes = plt.subplots(2, 3, figsize=(15, 7), constrained_layout=True)
+    fig, axes = plt.subplots(2, 3, figsize=(15, 7))
+    fig.subplots_adjust(left=0.05, right=0.99, bottom=0.08, top=0.96, wspace=0.25, hspace=0.35)
     for r, which in enumerate(("bit", "pipe")):
         _time_series(axes[r, 0], result, which)
         _phase(axes[r, 1], result, which)
@@ -95,7 +96,11 @@ def case_plot(result, out: Path, fn) -> Path:
 
 def _rows(results, out: Path, name: str, draw) -> Path:
     n = len(results)
-    fig, axes = plt.subplots(n, 2, figsize=(11, 2.3 * n + 0.6), constrained_layout=True, squeeze=False)
+    height = 2.3 * n + 0.6
+    fig, axes = plt.subplots(n, 2, figsize=(11, height), squeeze=False)
+    # fixed margins in inches (constrained layout costs more than the drawing)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.5 / height, top=1 - 0.3 / height, wspace=0.3,
+                        hspace=0.75)
     for i, r in enumerate(results):
         draw(axes[i], r)
     path = out / name
@@ -105,7 +110,8 @@ def _rows(results, out: Path, name: str, draw) -> Path:
 
 
 def _along(results, out: Path, key: str, ylabel: str, name: str, title: str) -> Path:
-    fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.11, top=0.93)
     for r in results:
         pts = r.analysis["points"]
         d = [p["distance_above_bit_m"] for p in pts]
