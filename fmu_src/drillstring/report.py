@@ -51,10 +51,10 @@ def paper_reference(paper: str, case) -> dict | None:
                 if k is None:
                     return None
                 return {"table": paper, "column": f"{k:.2f}", "means": None, "stick_slip": lumped[k],
-                        "dominant_frequency": None, "source": "section 4.3, Fig. 18 (lumped model)"}
+                        "dominant_frequency": None, "source": "section 4.3 and Fig. 18, lumped model"}
             if col is None and abs(value - 0.13) < 1e-9:
                 return {"table": paper, "column": "0.13", "means": None, "stick_slip": True,
-                        "dominant_frequency": None, "source": "section 4.3, Fig. 18 (FE model)"}
+                        "dominant_frequency": None, "source": "section 4.3 and Fig. 18, FE model"}
         if col is None:
             return None
         means = tab["columns"].get(col)
@@ -267,10 +267,14 @@ def write_report(study, path) -> Path:
     add("")
     for d in diffs:
         add(f"- {d}")
-    if sc.paper in ("table4", "table5", "table7", "fig6", "field"):
-        add("- Our first torsional natural frequency is 0.178 Hz (pure torsion, exact and FE agree); the paper's "
-            "0.19188 Hz comes from its 3-D beam model, so our stick-slip frequencies sit below the paper's "
-            "0.18-0.19 Hz by about that ratio.")
+    if sc.paper in ("table4", "table5", "table7", "fig6", "field") and ok:
+        from .modal import exact_frequencies
+
+        f1 = float(exact_frequencies(ok[0].case.geometry, 1)[0]) / (2.0 * math.pi)
+        f1p = tables()["table2_torsional_natural_frequencies"]["text_values"]["f1_Hz"]
+        add(f"- The first torsional natural frequency of our string (pure torsion, continuous shaft) is {f1:.4f} Hz, "
+            f"{100 * (f1 / f1p - 1):+.1f} % from the paper's {f1p} Hz for its Table 1 string (a 3-D beam model); "
+            "our dominant stick-slip frequencies are to be read against our first mode.")
         add("- Our model is torsion only (no axial-torsional coupling, no bit bounce); the paper's FE model is a 3-D "
             "ABAQUS beam model.")
     if sc.paper in TABLE_KEYS:
