@@ -179,3 +179,24 @@ def test_fmu_engine_gives_the_cores_analysis(fmu_root):
         for p, q in zip(a["points"], b["points"]):
             assert q["mean"] == pytest.approx(p["mean"], rel=2e-3)
             assert q["dominant_frequency_hz"] == pytest.approx(p["dominant_frequency_hz"], abs=0.02)
+
+
+def test_convergence_criteria():
+    from drillstring.study import LIMITS, convergence_criteria
+
+    def rows(scheme, bit, rot):
+        return [{"scheme": scheme, "step_s": h, "bit_speed_rms": b, "rotary_speed_rms": r}
+                for h, b, r in zip((0.01, 0.005, 0.002, 0.001), bit, rot)]
+
+    good = rows("gauss-seidel", (0.06, 0.03, 0.012, 0.006), (4e-3, 2e-3, 8e-4, 4e-4))
+    floor = rows("jacobi", (4e-4, 3.9e-4, 5e-4, 5.6e-4), (4e-3, 2e-3, 8e-4, 4e-4))      # at the floor: converged
+    bad = rows("bad", (0.06, 0.08, 0.07, 0.06), (4e-3, 2e-3, 8e-4, 4e-4))               # above the floor, rising
+    far = rows("far", (0.9, 0.5, 0.2, 0.1), (4e-3, 2e-3, 8e-4, 4e-4))                  # decreasing, too large
+    st = {c["criterion"]: c["status"] for c in convergence_criteria(good + floor + bad + far)}
+    assert LIMITS["cosim_error_floor"] >= 6e-4
+    assert st["co-simulation (gauss-seidel): bit-speed RMS error decreases with the step"] == "pass"
+    assert st["co-simulation (jacobi): bit-speed RMS error decreases with the step"] == "pass"
+    assert st["co-simulation (bad): bit-speed RMS error decreases with the step"] == "fail"
+    assert st["co-simulation (far): bit-speed RMS error decreases with the step"] == "pass"
+    assert st["co-simulation (far): bit-speed RMS error at 1 ms"] == "fail"
+    assert st["co-simulation (gauss-seidel): bit-speed RMS error at 1 ms"] == "pass"

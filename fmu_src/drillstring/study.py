@@ -379,6 +379,28 @@ def _rel(a, b):
     return abs(a / b - 1.0) if b else float("inf")
 
 
+def convergence_criteria(rows) -> list:
+    """Pass/fail of the co-simulation convergence rows (``drillstring.cosim.convergence_study``):
+    per scheme the rotary-speed and bit-speed RMS errors decrease as the step shrinks (or are below
+    LIMITS['cosim_error_floor']), and the bit-speed error at the smallest step is within
+    LIMITS['cosim_final_bit_rms']."""
+    crit = []
+    fl = LIMITS["cosim_error_floor"]
+    for scheme in sorted({r["scheme"] for r in rows}):
+        rs = sorted((r for r in rows if r["scheme"] == scheme), key=lambda r: -r["step_s"])
+        for key, what in (("rotary_speed_rms", "rotary-speed"), ("bit_speed_rms", "bit-speed")):
+            e = [r[key] for r in rs]
+            crit.append(_criterion(f"co-simulation ({scheme}): {what} RMS error decreases with the step",
+                                   ", ".join(f"{1e3 * r['step_s']:g} ms: {r[key]:.3g}" for r in rs) + " rad/s",
+                                   f"decreasing, or below {fl:g} rad/s",
+                                   all(b < a or b <= fl for a, b in zip(e, e[1:]))))
+        last = rs[-1]["bit_speed_rms"]
+        crit.append(_criterion(f"co-simulation ({scheme}): bit-speed RMS error at {1e3 * rs[-1]['step_s']:g} ms",
+                               f"{last:.3g} rad/s", f"{LIMITS['cosim_final_bit_rms']:g} rad/s",
+                               last <= LIMITS["cosim_final_bit_rms"]))
+    return crit
+
+
 def run_validation(out_dir, engine: str = "fmu", progress: bool = True, cosim: bool = True, fmu_root=None,
                    scenario_path=None, convergence_kw=None) -> dict:
     """The validation set; writes validation.md and validation.json into ``out_dir`` (and the Fig. 6
@@ -462,19 +484,7 @@ def run_validation(out_dir, engine: str = "fmu", progress: bool = True, cosim: b
             conv = cs.convergence_study(**kw)
         except Exception as e:  # recorded as a failed criterion
             crit.append(_criterion("co-simulation convergence study runs", f"{type(e).__name__}: {e}", "-", False))
-        for scheme in sorted({r["scheme"] for r in conv}):
-            rows = sorted((r for r in conv if r["scheme"] == scheme), key=lambda r: -r["step_s"])
-            for key, what in (("rotary_speed_rms", "rotary-speed"), ("bit_speed_rms", "bit-speed")):
-                e = [r[key] for r in rows]
-                fl = LIMITS["cosim_error_floor"]
-                crit.append(_criterion(f"co-simulation ({scheme}): {what} RMS error decreases with the step",
-                                       ", ".join(f"{1e3 * r['step_s']:g} ms: {r[key]:.3g}" for r in rows) + " rad/s",
-                                       f"decreasing, or below {fl:g} rad/s",
-                                       all(b < a or b <= fl for a, b in zip(e, e[1:]))))
-            errs = [r["bit_speed_rms"] for r in rows]
-            crit.append(_criterion(f"co-simulation ({scheme}): bit-speed RMS error at {1e3 * rows[-1]['step_s']:g} ms",
-                                   f"{errs[-1]:.3g} rad/s", f"{LIMITS['cosim_final_bit_rms']:g} rad/s",
-                                   errs[-1] <= LIMITS["cosim_final_bit_rms"]))
+        crit += convergence_criteria(conv)
     # 4. modal table
     from .fe import fe_system
     from .geometry import paper_string
