@@ -267,6 +267,30 @@ def test_chained_runs_continue_from_the_previous_state_and_resume(client2, tmp_p
     assert (tmp_path / "b" / "hysteresis.png").exists()
 
 
+# ------------------------------------------------------------------------------------------ FMU engine
+def test_fmu_engine_sweep_matches_core_engine(client2, tmp_path, built_fmus):
+    from pathlib import Path
+
+    def doc(engine):
+        d = tiny_doc(speeds=(2.0, 12.0), wobs=(4e4,))
+        d["scenario"] = {"name": f"tiny_{engine}", "engine": engine}
+        d["geometry"] = {"pipe_elements": 64, "collar_elements": 32}   # the built FMUs' string
+        return d
+
+    root = Path(built_fmus["DrillString"]).parent
+    fmu = S.run_sweep(S.sweep_from_dict(doc("fmu")), tmp_path / "fmu", client=client2, progress=False,
+                      outputs=False, fmu_root=root)
+    core = S.run_sweep(S.sweep_from_dict(doc("core")), tmp_path / "core", client=client2, progress=False,
+                       outputs=False)
+    assert {r["engine"] for r in fmu.rows} == {"fmu"} and all(r["status"] == "ok" for r in fmu.rows)
+    a = {r["rotary_speed"]: r for r in fmu.rows}
+    b = {r["rotary_speed"]: r for r in core.rows}
+    assert [a[w]["stick_slip"] for w in (2.0, 12.0)] == [b[w]["stick_slip"] for w in (2.0, 12.0)] == [True, False]
+    for w in (2.0, 12.0):
+        assert a[w]["stuck_fraction"] == pytest.approx(b[w]["stuck_fraction"], abs=1e-3)
+        assert a[w]["bit_speed_mean"] == pytest.approx(b[w]["bit_speed_mean"], rel=1e-3)
+
+
 # ------------------------------------------------------------------------------------------ CLI
 def test_cli_function(tmp_path):
     import argparse

@@ -103,6 +103,7 @@ class RunSpec:
     step: int = 0                 # position in the chain
     prev_run_id: str = ""         # chained runs: the run whose final state this one starts from
     ramp_time: float = 0.0        # chained runs: speed transition time [s]
+    fmu_root: str | None = None   # engine "fmu": folder of the FMUs (None: build/fmus); not part of the id
 
 
 @dataclass
@@ -370,7 +371,7 @@ def execute_run(spec: RunSpec) -> dict:
     t0 = time.perf_counter()
     row = parameter_row(spec)
     try:
-        run = simulate_case(spec.case)
+        run = simulate_case(spec.case, fmu_root=spec.fmu_root)
         row.update(run_metrics(run, spec.case))
     except Exception as e:  # recorded; the sweep goes on
         return _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")
@@ -605,7 +606,7 @@ def start_client(scheduler: str | None = None, workers: int | None = None, proce
 
 def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers: int | None = None,
               client=None, progress: bool = True, stop_after: int | None = None, retry_failed: bool = False,
-              outputs: bool = True, runner=None, chained_runner=None) -> SweepResult:
+              outputs: bool = True, runner=None, chained_runner=None, fmu_root=None) -> SweepResult:
     """Run every run of ``sweep`` not yet recorded in ``out_dir`` (default results/<name>).
 
     client        an existing distributed Client (else one is started: ``scheduler`` address or a
@@ -614,6 +615,8 @@ def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers:
     retry_failed  run again the runs recorded with status "error" or "skipped"
     outputs       write the map, hysteresis plot and summary when every run is recorded
     runner, chained_runner   replace ``execute_run`` / ``execute_chained`` (tests)
+    fmu_root      engine "fmu": where the FMUs are (or are built, once, before submission; default
+                  build/fmus, ``build/fmus/<p>x<c>`` for other element counts); the workers must see it
     """
     from distributed import as_completed
     from tqdm import tqdm
@@ -628,8 +631,10 @@ def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers:
                 and not (store.states / f"{s.run_id}.npy").exists():
             done.discard(s.run_id)
     todo = [s for s in sweep.runs if s.run_id not in done]
+    if fmu_root is not None:
+        todo = [dataclasses.replace(s, fmu_root=str(fmu_root)) for s in todo]
     result = SweepResult(sweep, out, skipped=[s.run_id for s in sweep.runs if s.run_id in done])
-    _ensure_fmus(todo)
+    _ensure_fmus(todo, fmu_root)
     own = client is None
     cluster = None
     if own and todo:
@@ -709,7 +714,7 @@ def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers:
     return result
 
 
-def _ensure_fmus(todo) -> None:
+def _ensure_fmus(todo, fmu_root=None) -> None:
     """Build the FMUs a sweep needs once, before the workers look for them (shared file system)."""
     from .study import fmu_dir
 
@@ -723,7 +728,7 @@ def _ensure_fmus(todo) -> None:
         from . import cosim
 
         for n in sorted(need):
-            cosim.ensure_fmus(out_dir=fmu_dir(*n), pipe_elements=n[0], collar_elements=n[1])
+            cosim.ensure_fmus(out_dir=fmu_dir(*n, fmu_root), pipe_elements=n[0], collar_elements=n[1])
 
 
 # ------------------------------------------------------------------------------------------ grids
