@@ -85,6 +85,26 @@ def test_grid_expansion_ids_and_chains():
     assert len({r.run_id for r in with_map.runs}) == 2 + 4
 
 
+@pytest.mark.parametrize("name, grid", [("map_rotary_speed_wob", (21, 31)), ("map_topdrive_stiff_vs_soft", (21, 31)),
+                                        ("hysteresis_rotary_speed", (29, 3))])
+def test_shipped_sweep_scenarios(name, grid):
+    from pathlib import Path
+
+    sw = S.load_sweep(Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.toml")
+    assert sw.name == name
+    speeds = {r.case.rotary_speed_value for r in sw.runs}
+    wobs = {r.case.wob_value for r in sw.runs}
+    assert (len(speeds - {2.09, 5.24, 7.33, 11.52, 6.3}), len(wobs)) == grid
+    assert min(speeds) == 1.0 and max(speeds) == 15.0
+    if name.startswith("map"):
+        assert min(wobs) == 5e3 and max(wobs) == 80e3 and grid[0] >= 20 and grid[1] >= 20
+        assert all(r.case.t_end == 110.0 and r.case.engine == "core" for r in sw.runs)
+    if name == "map_topdrive_stiff_vs_soft":
+        assert {r.case.topdrive.mode for r in sw.runs} == {"stiff", "soft"}
+    if name == "hysteresis_rotary_speed":
+        assert all(r.kind == "hysteresis" for r in sw.runs) and len(sw.runs) == 29 * 2 * 6
+
+
 def test_sweep_options_are_checked():
     from drillstring.scenario import ScenarioError
 

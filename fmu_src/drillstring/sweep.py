@@ -821,6 +821,9 @@ def add_parser(sub):
     p.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: all cores)")
     p.add_argument("--out", metavar="DIR", default=None, help="output directory (default results/<name>)")
     p.add_argument("--engine", choices=("core", "fmu"), default=None, help="override [scenario].engine")
+    p.add_argument("--fmu-dir", metavar="DIR", default=None,
+                   help="engine fmu: folder of the FMUs, built there once when missing (default build/fmus; other "
+                        "element counts in <DIR>/<p>x<c>); the workers must see it")
     p.add_argument("--retry-failed", action="store_true", help="run again the runs recorded as failed")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=sweep_command)
@@ -832,7 +835,7 @@ def sweep_command(args) -> int:
         raise ParameterError("--workers", args.workers, "must be >= 1")
     sw = load_sweep(args.scenario, engine=args.engine)
     res = run_sweep(sw, args.out, scheduler=args.scheduler, workers=args.workers, progress=not args.no_progress,
-                    retry_failed=args.retry_failed)
+                    retry_failed=args.retry_failed, fmu_root=args.fmu_dir)
     ok = sum(r["status"] == "ok" for r in res.rows)
     print(f"{sw.name}: {len(res.executed)} runs executed, {len(res.skipped)} already done, {ok}/{len(sw.runs)} ok, "
           f"wall {res.wall:.1f} s on {res.workers} workers -> {res.out_dir}")
