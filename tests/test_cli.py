@@ -92,6 +92,23 @@ def test_user_mistakes_are_one_line(args, words):
     assert len(lines) == 1 and words in lines[0] and "Traceback" not in p.stderr, p.stderr
 
 
+def test_out_must_be_a_folder(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    p = cli("run", DATA / "short.toml", "--out", f, "--quiet")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "not a folder" in p.stderr
+
+
+def test_build_one_fmu(tmp_path):
+    from fmpy import read_model_description
+
+    p = cli("build", "--out", tmp_path, "--only", "TopDrive")
+    assert p.returncode == 0, p.stderr
+    md = read_model_description(str(tmp_path / "TopDrive.fmu"))
+    assert {"speed_setpoint", "load_torque", "rotary_speed"} <= {v.name for v in md.modelVariables}
+    assert not (tmp_path / "DrillString.fmu").exists()
+
+
 def test_bad_scenario_is_one_line_naming_file_key_value(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text((DATA / "short.toml").read_text().replace("ramp_time = 5.0", "ramp_time = -5.0"))

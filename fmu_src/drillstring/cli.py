@@ -75,6 +75,8 @@ def _run(args) -> int:
                   f"t_end {c.t_end:g} s")
         return 0
     out = Path(args.out) if args.out else Path("results") / sc.name
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: exists and is not a folder")
     study = run_study(sc, out, progress=not args.quiet, cases=args.case, plots=not args.no_plots,
                       fmu_root=args.fmu_dir)
     n_bad = len(study.failed)
@@ -195,6 +197,9 @@ def main(argv=None) -> int:
     try:
         return int(args.func(args) or 0)
     except (ParameterError, UserError) as e:
+        print(f"drillstring {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # unwritable output folder, full disk, ...
         print(f"drillstring {args.command}: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
