@@ -240,6 +240,9 @@ class CoreSlave(_PythonFmuSlave):
         self._io_kind = None  # IO_* kind per value reference, plus one flag slot set by the loader
         self._eager = []      # (value reference, getter) of outputs written to the buffer after every step
         self._node_slice = None
+        self._t_next = math.nan  # host time at which the next step should start (fast path of do_step)
+        self._lane = None        # = _io_kind once the buffer exists; _lane[_lane_flag] set by the loader
+        self._lane_flag = 0
 
     # ---- declarations -------------------------------------------------------------------------
 
@@ -330,6 +333,7 @@ class CoreSlave(_PythonFmuSlave):
         n = len(self.vars)
         self._io = (ctypes.c_double * n)()
         self._io_kind = (ctypes.c_int8 * (n + 1))()  # last slot: set to 1 by the loader when it uses the lane
+        self._lane, self._lane_flag = self._io_kind, n
         for vr in self._inputs:
             self._io_kind[vr] = IO_REAL_INPUT
         self.u.attach(self._io)
@@ -476,6 +480,7 @@ class CoreSlave(_PythonFmuSlave):
             self._failed = repr(e)
             self.error(f"cannot assemble the model: {e!r}")
         self._steps_per.clear()
+        self._t_next = math.nan
         self._bind_outputs()
 
     def exit_initialization_mode(self):
@@ -497,9 +502,11 @@ class CoreSlave(_PythonFmuSlave):
         return n
 
     def do_step(self, current_time, step_size):
+        # fast path: a step size seen before, starting where the previous step ended (the slow path
+        # checks the communication point against the core's own time)
         st = self.stepper
         n = self._steps_per.get(step_size)
-        if n is None or st is None or abs(current_time - st.time) > 1e-9 * (1.0 + abs(current_time)):
+        if n is None or st is None or not abs(current_time - self._t_next) <= 1e-12 * (1.0 + abs(current_time)):
             n = self._check_step(current_time, step_size)
             if n is None:
                 return False
@@ -513,7 +520,8 @@ class CoreSlave(_PythonFmuSlave):
             self.error(f"step failed: {e!r}")
             return False
         self._nodes = None
-        if self._io_kind is not None and self._io_kind[len(self.vars)]:
+        self._t_next = current_time + step_size
+        if self._lane is not None and self._lane[self._lane_flag]:
             self._publish()
         return True
 
@@ -567,6 +575,7 @@ class CoreSlave(_PythonFmuSlave):
             except Exception as e:
                 self.error(f"FMU state rejected by the core: {e!r}")
         self._nodes = None
+        self._t_next = math.nan
         self._publish()
 
     @staticmethod
