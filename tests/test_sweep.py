@@ -287,6 +287,21 @@ def test_chained_runs_continue_from_the_previous_state_and_resume(client2, tmp_p
     assert (tmp_path / "b" / "hysteresis.png").exists()
 
 
+def test_topdrive_chains_per_case_variant(client2, tmp_path):
+    doc = tiny_doc(speeds=(2.0, 12.0), wobs=(4e4,), drive="topdrive", hysteresis={"enabled": True, "ramp_time": 2.0})
+    doc["case"] = [{"name": "stiff", "topdrive": {"mode": "stiff"}}, {"name": "soft", "topdrive": {"mode": "soft"}}]
+    sw = S.sweep_from_dict(doc)
+    chains = {r.chain for r in sw.runs}
+    assert len(chains) == 4 and any(c.startswith("soft/") for c in chains)
+    res = S.run_sweep(sw, tmp_path, client=client2, progress=False)
+    assert all(r["status"] == "ok" and r["drive"] == "topdrive" and r["engine"] == "core" for r in res.rows)
+    curves = S.hysteresis_curves(res.rows)
+    assert len(curves) == 2 and all(len(d["up"]) == len(d["down"]) == 2 for d in curves.values())
+    soft = next(d for k, d in curves.items() if k.startswith("soft/"))
+    assert soft["up"][0]["top_speed_std"] > 10 * next(d for k, d in curves.items()
+                                                        if k.startswith("stiff/"))["up"][0]["top_speed_std"]
+
+
 # ------------------------------------------------------------------------------------------ FMU engine
 def test_fmu_engine_sweep_matches_core_engine(client2, tmp_path, built_fmus):
     from pathlib import Path

@@ -249,9 +249,12 @@ def _chains(cases, hopt: HysteresisOptions) -> list:
         key = json.dumps({k: v for k, v in sorted(c.sweep.items()) if k != "rotary_speed.value"}, sort_keys=True)
         groups.setdefault(key + "|" + _case_group(c), []).append(c)
     out = []
-    for members in groups.values():
+    labels = [chain_label(sorted(m, key=lambda c: c.rotary_speed_value)[0]) for m in groups.values()]
+    for gi, members in enumerate(groups.values()):
         up = sorted(members, key=lambda c: c.rotary_speed_value)
-        label = chain_label(up[0])
+        label = labels[gi]
+        if labels.count(label) > 1:   # e.g. [[case]] variants with the same swept values
+            label = f"{up[0].name.split('-')[0]}/{label}#{gi}"
         prev = ""
         for d in hopt.directions:
             seq = up if d == "up" else up[::-1]
