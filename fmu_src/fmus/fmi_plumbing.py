@@ -110,6 +110,7 @@ def _load_core() -> None:
 
 _load_core()
 
+import numpy as np  # noqa: E402
 from drillstring.errors import ParameterError  # noqa: E402
 
 
@@ -212,7 +213,8 @@ class CoreSlave(_PythonFmuSlave):
     * ``make_stepper(p)``: build the core's Stepper from the parameter dict ``p`` (raises
       ``ParameterError`` for bad values; called at exitInitializationMode and when a saved state
       with other parameters is restored);
-    * ``advance(stepper, n, u)``: advance the stepper n internal steps with the input dict ``u``.
+    * ``advance(stepper, n, u)``: advance the stepper n internal steps with the inputs ``u``
+      (an :class:`Inputs`, indexed by input name).
     """
 
     author = "drillstring project"
@@ -337,7 +339,7 @@ class CoreSlave(_PythonFmuSlave):
         for vr in self._inputs:
             self._io_kind[vr] = IO_REAL_INPUT
         self.u.attach(self._io)
-        self._io_view = __import__("numpy").frombuffer(self._io, dtype=float)
+        self._io_view = np.frombuffer(self._io, dtype=float)
         self._bind_outputs()
         for vr, _ in self._eager:
             self._io_kind[vr] = IO_INTEGER_OUTPUT if self._types[vr] is int else IO_REAL_OUTPUT
@@ -350,8 +352,8 @@ class CoreSlave(_PythonFmuSlave):
 
     def _publish(self):
         """Write the cheap outputs into the shared buffer (only when the loader reads them there)."""
-        kind = self._io_kind
-        if kind is None or not kind[len(self.vars)]:
+        lane = self._lane
+        if lane is None or not lane[self._lane_flag]:
             return
         io = self._io
         for vr, g in self._eager:
@@ -580,8 +582,6 @@ class CoreSlave(_PythonFmuSlave):
 
     @staticmethod
     def _fmu_state_to_bytes(state):
-        import numpy as np
-
         core = state["core"]
         meta = {k: v for k, v in state.items() if k != "core"}
         meta["n"] = -1 if core is None else int(core.size)
@@ -591,8 +591,6 @@ class CoreSlave(_PythonFmuSlave):
 
     @staticmethod
     def _fmu_state_from_bytes(data):
-        import numpy as np
-
         try:
             if data[:8] != STATE_MAGIC:
                 raise ValueError("not a serialized drillstring FMU state")
