@@ -104,6 +104,7 @@ class Stepper:
         self._y = np.zeros(nf)
         self.n_free = nf
         self._in = np.zeros((3, 1))
+        self._wob_checked = -1.0
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -130,12 +131,14 @@ class Stepper:
 
     # ------------------------------------------------------------------ stepping
     def check_step_condition(self, wob: float) -> None:
-        if self.friction is None:
+        """Refuse a step for which the implicit friction problem may have several solutions."""
+        if self.friction is None or wob <= self._wob_checked:
             return
         slope = self.friction.max_weakening_slope(wob)
         if self._sigma_max * slope >= 1.0:
             raise ParameterError("h", self.h, f"internal step too large for the velocity weakening at wob = {wob!r} N "
                                  f"(needs h [S^-1]_NN * max|dT/dw| < 1, have {self._sigma_max * slope:.3g})")
+        self._wob_checked = wob  # the condition is monotone in wob: every smaller wob passes too
 
     def advance(self, n_steps: int, rotary_speed: float | None = None, wob: float = 0.0,
                 load_torque: float = 0.0, speed_setpoint: float | None = None) -> None:
@@ -228,8 +231,13 @@ class Stepper:
 
     @property
     def twist(self) -> float:
-        a = self.node_angles
-        return float(a[0] - a[-1])
+        top = self.u[0] if self.motor else self.sc[K.I_THETA0]
+        return float(top - self.u[-1])
+
+    @property
+    def dissipated(self) -> float:
+        """Energy dissipated since reset by viscous damping and bit-rock friction [J]."""
+        return float(self.sc[K.I_DDAMP] + self.sc[K.I_DFRIC])
 
     @property
     def motor_torque(self) -> float:

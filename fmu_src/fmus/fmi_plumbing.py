@@ -327,7 +327,7 @@ class CoreSlave(_PythonFmuSlave):
     # the slave shares one buffer of doubles indexed by value reference; the loader writes finite
     # inputs into it and reads the outputs from it in C, and calls do_step directly.  After every
     # state change the slave writes the outputs it can read cheaply into the buffer (_publish);
-    # everything else (parameters, bad values, energy_dissipated, ...) goes the normal pythonfmu way.
+    # everything else (parameters, bad values, state calls, ...) goes the normal pythonfmu way.
 
     def _attach_io(self):
         if self._io is not None:
@@ -697,12 +697,9 @@ def declare_string_outputs(slave, n_nodes):
     slave.output("twist", "twist", "twist of the string: top angle minus bit angle", unit="rad")
     slave.output("bit_mode", "bit_mode", "bit mode: -1 backward slip, 0 stuck, 1 forward slip", kind=int,
                  min=-1, max=1)
-    slave.output("energy_dissipated", _dissipated,
+    slave.output("energy_dissipated", "dissipated",
                  "energy dissipated since the start by viscous damping and bit-rock friction", unit="J")
     for i in range(n_nodes):
         where = "top (rotary table)" if i == 0 else "bit" if i == n_nodes - 1 else f"node {i} from the top"
         slave.output(f"node_speed[{i + 1}]", ("node", i), f"angular speed at the {where}", unit="rad/s")
 
-
-def _dissipated(stepper):
-    return stepper.energy["dissipated"]
