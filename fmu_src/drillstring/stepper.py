@@ -203,6 +203,14 @@ class Stepper:
             return self.v.copy()
         return np.concatenate(([self.sc[K.I_OMEGA0]], self.v))
 
+    def node_speeds_into(self, out: np.ndarray) -> None:
+        """Write the node speeds (top -> bit) into ``out`` without allocating."""
+        if self.motor:
+            out[:] = self.v
+        else:
+            out[0] = self.sc[K.I_OMEGA0]
+            out[1:] = self.v
+
     @property
     def node_angles(self) -> np.ndarray:
         if self.motor:

@@ -360,7 +360,10 @@ class CoreSlave(_PythonFmuSlave):
             io[vr] = g()
         if self._node_slice is not None:
             st = self.stepper
-            self._io_view[self._node_slice] = 0.0 if st is None else self._node_values()
+            if st is None:
+                self._io_view[self._node_slice] = 0.0
+            else:
+                st.node_speeds_into(self._io_view[self._node_slice])
 
     def _node_values(self):
         v = self._nodes
