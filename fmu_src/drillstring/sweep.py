@@ -41,7 +41,8 @@ the others go on; a re-started sweep skips every run id already recorded.
 
 Per-run columns (SI units): parameters (rotary_speed [rad/s], wob [N], xi, friction_speed,
 topdrive_mode, drive, engine, model, t_end [s], sweep_json: every swept key), status ("ok", "error",
-"skipped": a chained run whose predecessor failed), error, and the metrics (see ``run_metrics``).
+"skipped": a chained run whose predecessor failed), error, wall_s and cpu_s (wall and CPU time of
+the run on its worker [s]), and the metrics (see ``run_metrics``).
 """
 
 from __future__ import annotations
@@ -357,10 +358,11 @@ def parameter_row(spec: RunSpec) -> dict:
             "step": spec.step, "prev_run_id": spec.prev_run_id}
 
 
-def _finish(row, t0, status, error=""):
+def _finish(row, t0, status, error="", c0=None):
     row["status"] = status
     row["error"] = error
     row["wall_s"] = time.perf_counter() - t0
+    row["cpu_s"] = time.process_time() - c0 if c0 is not None else None
     row["finished_at"] = time.time()
     row["worker_pid"] = os.getpid()
     return row
@@ -371,14 +373,14 @@ def execute_run(spec: RunSpec) -> dict:
     Never raises: an error is returned in the row."""
     from .study import simulate_case
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row = parameter_row(spec)
     try:
         run = simulate_case(spec.case, fmu_root=spec.fmu_root)
         row.update(run_metrics(run, spec.case))
     except Exception as e:  # recorded; the sweep goes on
-        return _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")
-    return _finish(row, t0, "ok")
+        return _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}", c0)
+    return _finish(row, t0, "ok", c0=c0)
 
 
 def execute_chained(spec: RunSpec, prev: dict | None) -> dict:
@@ -391,7 +393,7 @@ def execute_chained(spec: RunSpec, prev: dict | None) -> dict:
     from .simulate import run_profile
     from .stepper import Stepper
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row = parameter_row(spec)
     if prev is not None and (prev.get("state") is None or prev["row"].get("status") != "ok"):
         return {"row": _finish(row, t0, "skipped", f"previous run {spec.prev_run_id} did not finish"),
@@ -413,9 +415,9 @@ def execute_chained(spec: RunSpec, prev: dict | None) -> dict:
         row.update(run_metrics(run, c))
         state = st.get_state()
     except Exception as e:
-        return {"row": _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}"),
+        return {"row": _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}", c0),
                 "state": None}
-    return {"row": _finish(row, t0, "ok"), "state": state}
+    return {"row": _finish(row, t0, "ok", c0=c0), "state": state}
 
 
 def _safe_run(fn, spec):
@@ -468,7 +470,7 @@ def _schema():
             ("bit_speed_mean", f), ("bit_speed_std", f), ("bit_speed_p2p", f), ("bit_dominant_frequency_hz", f),
             ("pipe_speed_mean", f), ("pipe_speed_std", f), ("pipe_speed_p2p", f), ("pipe_dominant_frequency_hz", f),
             ("top_speed_mean", f), ("top_speed_std", f), ("surface_torque_max", f),
-            ("wall_s", f), ("finished_at", f), ("worker_pid", i)]
+            ("wall_s", f), ("cpu_s", f), ("finished_at", f), ("worker_pid", i)]
     return pa.schema(cols)
 
 
