@@ -88,3 +88,17 @@ def test_geometry_any_sections():
                         Section("dc", 100, 0.2286, 0.0762, 7850, 7.96e10, 10)))
     assert g.length == 3250 and g.n_elements == 45
     assert paper_string().n_elements == 96
+
+
+def test_rayleigh_from_modal_analysis(paper_geometry):
+    from drillstring.fe import fe_system
+    from drillstring.modal import fe_frequencies
+
+    d = Rayleigh.from_modes(0.03, paper_geometry, 1, 10)
+    w = fe_frequencies(fe_system(paper_geometry), 10)
+    assert math.isclose(d.modal_ratio(w[0]), 0.03, rel_tol=1e-12)
+    assert math.isclose(d.modal_ratio(w[9]), 0.03, rel_tol=1e-12)
+    # in between, Rayleigh damping is below the target (the paper's 'conservative underdamped' band)
+    assert all(d.modal_ratio(x) < 0.03 for x in w[1:9])
+    with pytest.raises(ParameterError, match="mode_j"):
+        Rayleigh.from_modes(0.03, paper_geometry, 3, 2)

@@ -43,6 +43,23 @@ class Rayleigh:
         a, b = rayleigh_coefficients(xi, omega_i, omega_j)
         return cls(a, b)
 
+    @classmethod
+    def from_modes(cls, xi: float, geometry, mode_i: int = 1, mode_j: int = 10, mass: str = "consistent") -> "Rayleigh":
+        """Eq. 6 with omega_i, omega_j the FE natural frequencies (top clamped, bit free) of modes
+        ``mode_i`` < ``mode_j`` (1-based) of ``geometry``."""
+        from .errors import check_count
+        from .fe import fe_system
+        from .modal import fe_frequencies
+
+        i = check_count("mode_i", mode_i, 1)
+        j = check_count("mode_j", mode_j, 1)
+        if j <= i:
+            raise ParameterError("mode_j", mode_j, f"must be greater than mode_i = {i}")
+        w = fe_frequencies(fe_system(geometry, mass=mass), j)
+        if w.size < j:
+            raise ParameterError("mode_j", mode_j, f"the mesh has only {w.size} modes")
+        return cls.from_ratio(xi, float(w[i - 1]), float(w[j - 1]))
+
     def modal_ratio(self, omega):
         """Eq. 4: xi_n = alpha/(2 w_n) + beta w_n / 2."""
         return self.alpha / (2.0 * omega) + self.beta * omega / 2.0
