@@ -606,7 +606,9 @@ def start_client(scheduler: str | None = None, workers: int | None = None, proce
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
                            silence_logs=50)
-    return Client(cluster), cluster
+    client = Client(cluster)
+    client.wait_for_workers(n, timeout=120)
+    return client, cluster
 
 
 def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers: int | None = None,
@@ -648,7 +650,7 @@ def run_sweep(sweep: Sweep, out_dir=None, scheduler: str | None = None, workers:
     chained_runner = chained_runner or execute_chained
     try:
         if todo:
-            result.workers = len(client.scheduler_info()["workers"])
+            result.workers = len(client.nthreads())  # asked of the scheduler now (scheduler_info() may be stale)
             client.run(warm_up)
             token = uuid.uuid4().hex[:8]
             futures = {}
