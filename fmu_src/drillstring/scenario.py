@@ -412,13 +412,21 @@ def _label(key: str, value) -> str:
     return f"{short}{value}"
 
 
-def _has(d, key):
+_MISSING = object()
+
+
+def _walk(d, key):
+    """The value at dotted ``key`` in nested dicts, or _MISSING."""
     cur = d
     for part in key.split("."):
         if not isinstance(cur, dict) or part not in cur:
-            return False
+            return _MISSING
         cur = cur[part]
-    return True
+    return cur
+
+
+def _has(d, key):
+    return _walk(d, key) is not _MISSING
 
 
 def _get(d, key, default=None):
@@ -559,11 +567,7 @@ class _Validator:
 
 
 def _lookup(schema, key):
-    cur = schema
-    for part in key.split("."):
-        if not isinstance(cur, dict) or part not in cur:
-            return None
-        cur = cur[part]
+    cur = _walk(schema, key)
     return cur if isinstance(cur, Key) else None
 
 
