@@ -3,7 +3,7 @@
 
     python benchmarks/core_step.py [--flags "-O3 -march=native"] [--repeat 5]
 
-Compiles fmu_src/drillstring/core/dscore.c with the given flags (default the portable "-O2" the FMUs
+Compiles the C core (fmu_src/drillstring/core/ds*.c) with the given flags (default the portable "-O2" the FMUs
 ship) into a temporary library, loads it through DRILLSTRING_DSCORE_LIB, and times one ds_stepper_advance
 call over the whole 110 s (220000 steps of 0.5 ms, inputs held: Fig. 6 start, 7.33 rad/s and 40 kN applied
 at once) at 96 and 2000 elements, median of --repeat runs.  Prints ns per step (wall clock and thread CPU time: the machine may be shared), the real-time factor and
@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SRC = [ROOT / "fmu_src" / "drillstring" / "core" / c for c in ("dscore.c", "ds_well.c")]
+SRC = sorted((ROOT / "fmu_src" / "drillstring" / "core").glob("ds*.c"))   # the core's C files (not _dscore_pyinit.c)
 
 
 def main() -> None:

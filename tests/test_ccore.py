@@ -1,10 +1,11 @@
-"""The C core (fmu_src/drillstring/core/dscore.c): stored references of the former numba stepper,
+"""The C core (fmu_src/drillstring/core/): stored references of the former numba stepper,
 state and serialisation, refusals, FE assembly against an independent dense assembly."""
 
 import ctypes as C
 import importlib.util
 import math
 import struct
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -290,3 +291,13 @@ def test_single_step_alternation_counter():
     assert K.count_single_step_alternations([1, 1, 0, 1, 1, 0, 0, 1, 0, 1]) == 3
     assert K.count_single_step_alternations([0, 0, 0]) == 0
     assert K.count_single_step_alternations([1]) == 0
+
+
+def test_every_build_compiles_every_core_file():
+    """The extension build (pyproject) and the other builds (drillstring.core.C_SOURCES) list the same C files,
+    and these are all the core's C files: a file added to the core and left out of a build fails here."""
+    core = Path(K.__file__).parent
+    ext = tomllib.loads((core.parents[2] / "pyproject.toml").read_text())["tool"]["setuptools"]["ext-modules"][0]
+    assert [Path(s).name for s in ext["sources"]] == [*K.C_SOURCES, "_dscore_pyinit.c"]
+    assert sorted(p.name for p in core.glob("*.c") if p.name != "_dscore_pyinit.c") == sorted(K.C_SOURCES)
+    assert all((core / h).is_file() for h in K.SOURCES)

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from drillstring.core import C_SOURCES
 from native_helpers import MODELS, ROOT
 
 HOST_C = ROOT / "tests" / "c_host" / "native_host.c"
@@ -150,7 +151,7 @@ def test_native_compiles_from_its_sources_alone(unzipped, c_host, tmp_path, fmi,
     src = tmp_path / "sources"
     shutil.copytree(unzipped[(model, fmi)] / "sources", src)
     files = sources_list(unzipped[(model, fmi)], fmi)
-    assert {"model.c", "dscore.c", "ds_well.c", "ds_cosim.c", f"fmi{fmi}Functions.c"} == set(files)
+    assert {"model.c", *C_SOURCES, "ds_cosim.c", f"fmi{fmi}Functions.c"} == set(files)
     lib = tmp_path / f"{model}.so"
     subprocess.run(["gcc", "-shared", "-fPIC", "-O2", *[str(src / f) for f in files], "-o", str(lib), "-lm"],
                    check=True, cwd=tmp_path, env={"PATH": os.environ["PATH"]})

@@ -1,4 +1,4 @@
-"""ctypes binding of dscore, the one C core of the model (dscore.h / dscore.c in this folder).
+"""ctypes binding of dscore, the one C core of the model (dscore.h and its C files in this folder).
 
 The shared library is built by ``pip install -e .`` (setuptools extension ``drillstring.core._dscore``).
 When it is missing (e.g. a source tree copied without building) it is compiled once with the machine's
@@ -17,8 +17,10 @@ import sysconfig
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-C_SOURCES = ("dscore.c", "ds_well.c")
-SOURCES = C_SOURCES + ("dscore.h", "ds_well.h")
+# the C core, one concern per file (README.md beside this file); every build compiles these
+C_SOURCES = ("dscore.c", "ds_mesh.c", "ds_topdrive.c", "ds_friction.c", "ds_stepper.c", "ds_modal.c", "ds_state.c",
+             "ds_well_glue.c", "ds_well.c")
+SOURCES = C_SOURCES + ("dscore.h", "ds_well.h", "ds_internal.h")
 N_SCALARS = 19
 N_CONTACT = 3        # state scalars after N_SCALARS when a well is set: contact work, contact torque, stuck nodes
 PROFILE_STATIONS = 6

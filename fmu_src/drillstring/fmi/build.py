@@ -5,7 +5,7 @@
 Each FMU is made with pythonfmu from a slave script in drillstring/fmi/models/<Model>/ and then completed:
 
 * the physics core (package ``drillstring``) is embedded under ``resources/dscore_<tag>/`` with the
-  C core (drillstring/core/dscore.c) compiled at build time into a shared library beside its sources, and the slave script
+  C core (drillstring/core/*.c) compiled at build time into a shared library beside its sources, and the slave script
   and the shared FMI plumbing under per-build module names (``<Model>_<tag>``,
   ``dsfmu_plumbing_<tag>``): two FMUs load side by side in one interpreter without clashing;
 * ``resources/python_env.txt`` records the interpreter, libpython and Python version of the build;
@@ -146,7 +146,7 @@ def snapshot_core(work: Path) -> Path:
 
 
 def compile_core(core_dir: Path) -> Path:
-    """The C core as the shared library the embedded package loads (portable -O2 build of dscore.c)."""
+    """The C core as the shared library the embedded package loads (portable -O2 build of its C files)."""
     digest = hashlib.sha256()
     from ..core import C_SOURCES, SOURCES
 

@@ -1,5 +1,5 @@
 """Build the native (C, no Python) FMUs: DrillString, DrillStringLumped and TopDrive as FMI 2.0 and FMI 3.0
-co-simulation FMUs around the one C core (fmu_src/drillstring/core/dscore.c).
+co-simulation FMUs around the one C core (fmu_src/drillstring/core/).
 
     python -m drillstring.fmi.native_build [--out build] [--only NAME] [--fmi 2 3] [--form tridiagonal|modal]
 
@@ -36,6 +36,8 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+from ..core import C_SOURCES as CORE_C
+from ..core import SOURCES as CORE_SOURCES
 from ..model.parameters import FMU_MODELS as MODELS
 from ..model.parameters import (GRID_TOLERANCE, MAX_NODES, MAX_STEPS_NATIVE, POINT_TOLERANCE, START_SPACING_LIMIT, START_TIME_MAX,
                                 STEP_RELATIVE_TOLERANCE)
@@ -462,12 +464,12 @@ def stage_sources(model: str, fmi: int, header: str, dest: Path) -> list[str]:
         f"fmi{fmi}Functions.c": NATIVE / f"fmi{fmi}Functions.c",
         "ds_cosim.c": NATIVE / "ds_cosim.c",
         "model.c": MODELS_DIR / model / "model.c",
-        "dscore.c": CORE_DIR / "dscore.c", "ds_well.c": CORE_DIR / "ds_well.c", "ds_well.h": CORE_DIR / "ds_well.h",
+        **{name: CORE_DIR / name for name in CORE_C},
         "ds_cosim.h": NATIVE / "ds_cosim.h",
         "model.h": NATIVE / "model.h",
         "stepper_model.h": NATIVE / "stepper_model.h",
         "string_model.h": NATIVE / "string_model.h",
-        "dscore.h": CORE_DIR / "dscore.h",
+        **{name: CORE_DIR / name for name in CORE_SOURCES if name not in CORE_C},
     }
     for h in FMI_HEADERS[fmi]:
         files[h] = fmi_headers_dir() / h
@@ -502,7 +504,7 @@ def token_for(spec: dict, source_digest: str) -> str:
 def _source_digest(model: str) -> str:
     h = hashlib.sha256()
     for p in [NATIVE / "ds_cosim.c", NATIVE / "ds_cosim.h", NATIVE / "model.h", NATIVE / "fmi2Functions.c",
-              NATIVE / "fmi3Functions.c", MODELS_DIR / model / "model.c", CORE_DIR / "dscore.c", CORE_DIR / "dscore.h"]:
+              NATIVE / "fmi3Functions.c", MODELS_DIR / model / "model.c", *(CORE_DIR / n for n in CORE_SOURCES)]:
         h.update(p.read_bytes() if p.exists() else b"")
     return h.hexdigest()
 
