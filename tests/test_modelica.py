@@ -157,7 +157,7 @@ SMALL_MESH = {
     "DrillStringDynamics.DrillStrings.FEString": "nElements={2, 1}, N=3",
     "DrillStringDynamics.Examples.FEString733": "nPipe=2, nCollar=1",
     "DrillStringDynamics.Validation.FEString733Reference": "nPipe=2, nCollar=1",
-    "DrillStringDynamics.FMUs.DrillString": "pipe_elements=2, collar_elements=1",
+    "DrillStringDynamics.FMUs.DrillString": "section(elements={2, 1}), n_nodes=4",
 }
 
 
@@ -222,10 +222,18 @@ FMU_INTERFACES = {
 }
 
 
+# DrillString's Real outputs beyond the shared ones: the well's loads and the 16 virtual sensors (its
+# Integer output stuck_contact_nodes, like bit_mode, is not among rumoca's Real outputs)
+WRAPPER_EXTRA = {"DrillStringDynamics.FMUs.DrillString": {
+    "hook_load": "N", "contact_torque": "N.m",
+    **{f"sensor[{k}].{f}": u for k in range(1, 17) for f, u in (("speed", "rad/s"), ("torque", "N.m"))}}}
+
+
 @pytest.mark.parametrize("name", sorted(FMU_INTERFACES))
 def test_fmu_wrapper_interface(name):
     model = compiled(name)
     ins, outs = FMU_INTERFACES[name]
+    outs = {**outs, **WRAPPER_EXTRA.get(name, {})}
     assert sorted(model.inputs.names) == sorted(ins)
     for v in model.inputs:
         assert v.unit == ins[v.name]
@@ -234,6 +242,25 @@ def test_fmu_wrapper_interface(name):
         assert real_outs.get(k) == unit, (k, real_outs.get(k))
     extra = set(real_outs) - set(outs) - {"bit_mode"}
     assert not extra, extra
+
+
+def test_fe_fmu_wrapper_parameters_match_schema():
+    """FMUs.DrillString has the DrillString FMU's section slots (section[k].<field>, k <= n_sections),
+    sensor depths and well.* parameters under the schema's names, with the schema's units and defaults."""
+    from drillstring.model.parameters import SCHEMA, SENSORS
+
+    names = [p for p in SCHEMA if p.name.startswith(("well.", "section[1].", "section[2].", "sensor["))]
+    assert len(names) == 13 + 2 * 7 + SENSORS
+    flat = compiled("DrillStringDynamics.FMUs.DrillString").to_dict("flat")["variables"]
+    lines = [f"  Real v{i}(unit=\"{p.unit}\") = fmu.{p.name} \"{p.name}\";" for i, p in enumerate(names)]
+    body = ("  DrillStringDynamics.FMUs.DrillString fmu(section(elements={2, 1}), n_nodes=4);\n" + "\n".join(lines)
+            + "\nequation\n  fmu.rotary_speed = 0;\n  fmu.wob = 0;")
+    r = simulate(harness(body, name="Schema"), 0.02, dt=0.01)
+    for i, p in enumerate(names):
+        assert p.name in flat, p.name
+        assert flat[p.name].get("unit", "1") == p.unit or p.unit == "1", (p.name, flat[p.name].get("unit"), p.unit)
+        default = p.default if not p.name.endswith(".elements") else {"section[1]": 2, "section[2]": 1}[p.name[:10]]
+        assert final(r, f"v{i}") == pytest.approx(default, rel=1e-15, abs=0), p.name
 
 
 def test_fmu_wrapper_names_match_pythonfmu_sources():
@@ -789,6 +816,96 @@ def test_deviated_well_example():
     assert sliding.any()
     kinetic = 0.3 / 0.35 * tau0.sum(axis=0)
     assert np.max(np.abs(col("string.tau_contact")[sliding] - kinetic[sliding])) <= 1e-9 * kinetic.max()
+
+
+# A deviated well with a casing shoe part-way down (both friction pairs act): the paper's string (16 + 8
+# elements, 6 5/8 in tool joints on the pipe) in a J-well (kick-off 500 m, 3 deg/30 m to 60 deg, azimuth
+# 40 deg), shoe at 1000 m (elements 1-8 cased, 9-24 open; node 8 carries one of each), FMUs.DrillString
+# against the core's stepper with the same Well.
+SHOE_WELL = dict(kickoff_depth=500.0, hold_inclination=math.radians(60.0), azimuth=math.radians(40.0))
+SHOE_DEPTH = 1000.0
+
+
+def shoe_well_geometry():
+    from dataclasses import replace
+
+    from drillstring.model.geometry import paper_string
+
+    g = paper_string(16, 8)
+    return replace(g, sections=(replace(g.sections[0], contact_diameter=0.1683), g.sections[1]))
+
+
+@lru_cache(maxsize=None)
+def shoe_well_core(t_end: float):
+    """(the core's stepper after a run to t_end, its Run, its WellContact) of the shoe-well case."""
+    from drillstring.integrate.simulate import run_profile
+    from drillstring.integrate.stepper import Stepper
+    from drillstring.model.damping import Rayleigh
+    from drillstring.model.fe import fe_system
+    from drillstring.model.friction import BitRockFriction
+    from drillstring.model.profiles import Ramp, constant
+    from drillstring.model.well import Hole, Profile, Well
+
+    geometry = shoe_well_geometry()
+    contact = Well(Profile(**SHOE_WELL), Hole(shoe_depth=SHOE_DEPTH)).contact(geometry)
+    system = fe_system(geometry, Rayleigh.from_ratio(0.03), mass="lumped")
+    st = Stepper(system, BitRockFriction(friction_speed="slip_rate"), contact=contact)
+    return st, run_profile(st, Ramp(7.33, 10.0), constant(40000.0), t_end), contact
+
+
+@lru_cache(maxsize=None)
+def shoe_well_model():
+    well = ", ".join(f"{k}={v!r}" for k, v in SHOE_WELL.items())
+    body = (f"  DrillStringDynamics.FMUs.DrillString fmu(section(elements={{16, 8}}, contact_diameter={{0.1683, 0}}),\n"
+            f"    n_nodes=25, friction_speed=1, well({well}, shoe_depth={SHOE_DEPTH!r}), contact_wob=40000);\n"
+            "  DrillStringDynamics.Units.Torque tau0[23] = fmu.string.tau0_node \"static torque bounds\";\n"
+            "  DrillStringDynamics.Units.Torque tauK[23] = fmu.string.tauK_node \"kinetic torque bounds\";\n"
+            "  DrillStringDynamics.Units.Angle inc[25] = fmu.string.inc \"inclination at the nodes\";\n"
+            "  Real mu_s[24](each unit=\"1\") = fmu.string.mu_s_e \"static wall friction per element\";\n"
+            "equation\n  fmu.rotary_speed = 7.33*min(time/10, 1);\n  fmu.wob = 40000;")
+    return harness(body, name="ShoeWell")
+
+
+def test_shoe_well_contact_matches_core():
+    """The cased/open pair per element by its mid depth, the profile's inclinations, the contact nodes'
+    static and kinetic torque bounds and the hook load are the core's to 1e-12; after 3 s of the ramp the
+    16 virtual sensors (speed, torque) agree with the core's ds_sensor within 2 % of their largest value."""
+    from drillstring.model.parameters import parameter
+
+    st, _, contact = shoe_well_core(3.0)
+    r = simulate(shoe_well_model(), 3.0, dt=0.05)
+    get = lambda name, m: np.array([final(r, f"{name}[{i}]") for i in range(1, m + 1)])  # noqa: E731
+    assert np.array_equal(get("mu_s", 24), contact.mu_static)
+    assert set(contact.mu_static) == {0.25, 0.35} and contact.mu_static[7] == 0.25 and contact.mu_static[8] == 0.35
+    assert np.allclose(get("inc", 25), contact.inclination, rtol=0, atol=1e-12)
+    ts, tk = st.contact_node_bounds()
+    assert np.all(ts[1:4] == 0) and np.all(ts[5:-1] > 0)                 # vertical to the kick-off at 500 m
+    assert np.allclose(get("tau0", 23), ts[1:-1], rtol=1e-12, atol=0)
+    assert np.allclose(get("tauK", 23), tk[1:-1], rtol=1e-12, atol=0)
+    assert rel(final(r, "fmu.hook_load"), st.hook_load) < 1e-12
+    # the wrapper's default sensor depths are the FMU's (checked in test_fe_fmu_wrapper_parameters_match_schema)
+    core = np.array([st.sensor(parameter(f"sensor[{k}].depth").default) for k in range(1, 17)])
+    for j, field in enumerate(("speed", "torque")):
+        mo = np.array([final(r, f"fmu.sensor[{k}].{field}") for k in range(1, 17)])
+        assert np.max(np.abs(mo - core[:, j])) <= RTOL * np.max(np.abs(core[:, j])), (field, mo, core[:, j])
+
+
+@pytest.mark.slow
+def test_shoe_well_run_matches_core():
+    """110 s of the shoe-well case (stick-slip with wall contact in both hole sections): bit-speed peak,
+    stick-slip period and stuck fraction, and the mean surface torque, contact torque and stuck contact
+    node count over 10-110 s, within 2 % of the core's run."""
+    _, run, _ = shoe_well_core(110.0)
+    r = simulate(shoe_well_model(), 110.0)
+    mm = metrics(r, "fmu.bit_speed", "fmu.bit_mode")
+    mc = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"])
+    assert mm["stick_slip"] and mc["stick_slip"]
+    for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction"):
+        assert rel(mm[key], mc[key]) <= RTOL, (key, mm[key], mc[key])
+    steady = run.time >= 10.0
+    for name in ("surface_torque", "contact_torque", "stuck_contact_nodes"):
+        _, y = uniform(r, f"fmu.{name}", 110.0, hold=name == "stuck_contact_nodes")
+        assert rel(np.mean(y[steady]), np.mean(run.data[name][steady])) <= RTOL, name
 
 
 # ----------------------------------------------------------------------------- known rumoca limitations

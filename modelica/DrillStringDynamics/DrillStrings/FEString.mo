@@ -20,8 +20,11 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
   parameter Units.Angle azi[N + 1] = zeros(N + 1) "Well azimuth at the nodes 0..N (used with enableContact)";
   parameter Units.Density rho_mud = 1200 "Mud density: buoyancy factor 1 - rho_mud/rho (used with enableContact)";
   parameter Units.Force wob = 0 "Weight on bit for the soft-string tension: axial compression at the bit (used with enableContact)";
-  parameter Real mu_sContact(unit="1", min=0) = 0.35 "Static wall friction coefficient [1] (used with enableContact)";
-  parameter Real mu_kContact(unit="1", min=0) = 0.3 "Kinetic wall friction coefficient, <= mu_sContact [1] (used with enableContact)";
+  parameter Units.Length shoeDepth(min=0) = 0 "Measured depth of the casing shoe: cased hole above, open hole below, by the element's mid depth (used with enableContact)";
+  parameter Real mu_sCased(unit="1", min=0) = 0.25 "Static wall friction coefficient in the cased hole [1] (used with enableContact)";
+  parameter Real mu_kCased(unit="1", min=0) = 0.2 "Kinetic wall friction coefficient in the cased hole, <= mu_sCased [1] (used with enableContact)";
+  parameter Real mu_sOpen(unit="1", min=0) = 0.35 "Static wall friction coefficient in the open hole [1] (used with enableContact)";
+  parameter Real mu_kOpen(unit="1", min=0) = 0.3 "Kinetic wall friction coefficient in the open hole, <= mu_sOpen [1] (used with enableContact)";
   final parameter Integer nContact = if enableContact then N - 1 else 0 "Number of contact nodes (1..N-1, or none)";
   final parameter Integer lastElement[nSections] = {sum({(if i <= s then nElements[i] else 0) for i in 1:nSections}) for s in 1:nSections} "Index of the last element of each section";
   final parameter Integer sec[N] = {1 + sum({(if e > lastElement[s] then 1 else 0) for s in 1:nSections}) for e in 1:N} "Section of each element, top to bit";
@@ -32,8 +35,18 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
   final parameter Units.Inertia J_node[N + 1] = {((if i > 1 then J_e[max(i - 1, 1)] else 0) + (if i <= N then J_e[min(i, N)] else 0))/2 for i in 1:N + 1} "Lumped nodal inertias, top (node 0) to bit (node N)";
   final parameter Units.Force W_e[N] = {rho[sec[e]]*Constants.g_n*Constants.pi/4*(D[sec[e]]^2 - d[sec[e]]^2)*L_e[e]*(1 - rho_mud/rho[sec[e]]) for e in 1:N} "Buoyed weight of each element";
   final parameter Units.Force Fn_e[N] = Functions.softStringNormalForces(W_e, inc, azi, wob) "Soft-string normal force of each element";
-  final parameter Units.Force fn_node[nContact] = {(if i == 1 then Fn_e[1] else Fn_e[i]/2) + (if i == N - 1 then Fn_e[N] else Fn_e[min(i + 1, N)]/2) for i in 1:nContact} "Normal force of contact node i: half of each adjacent element's (all of the end elements' at nodes 1 and N-1)";
-  final parameter Units.Torque rFn_node[nContact] = {(if i == 1 then 1 else 0.5)*D_contact[sec[i]]/2*Fn_e[i] + (if i == N - 1 then 1 else 0.5)*D_contact[sec[min(i + 1, N)]]/2*Fn_e[min(i + 1, N)] for i in 1:nContact} "Contact radius times normal force of contact node i (same shares)";
+  final parameter Units.Length mdTop[nSections] = {sum({(if i < s then L[i] else 0) for i in 1:nSections}) for s in 1:nSections} "Measured depth of the top of each section";
+  final parameter Units.Length md_node[N + 1] = {if i == 0 then 0 else mdTop[sec[max(i, 1)]] + (i - lastElement[sec[max(i, 1)]] + nElements[sec[max(i, 1)]])*L_e[max(i, 1)] for i in 0:N} "Measured depth of the nodes 0..N from the top";
+  final parameter Units.Length mdMid_e[N] = {mdTop[sec[e]] + (e - lastElement[sec[e]] + nElements[sec[e]] - 0.5)*L_e[e] for e in 1:N} "Measured depth of the middle of each element";
+  final parameter Real mu_s_e[N](each unit="1") = {if mdMid_e[e] >= shoeDepth then mu_sOpen else mu_sCased for e in 1:N} "Static wall friction coefficient of each element (open hole from the shoe down) [1]";
+  final parameter Real mu_k_e[N](each unit="1") = {if mdMid_e[e] >= shoeDepth then mu_kOpen else mu_kCased for e in 1:N} "Kinetic wall friction coefficient of each element [1]";
+  final parameter Units.Length r_e[N] = {D_contact[sec[e]]/2 for e in 1:N} "Contact radius of each element";
+  final parameter Real above[nContact](each unit="1") = {if i == 1 then 1 else 0.5 for i in 1:nContact} "Share of element i (above contact node i) the node carries: all of the first element's [1]";
+  final parameter Real below[nContact](each unit="1") = {if i == N - 1 then 1 else 0.5 for i in 1:nContact} "Share of element i+1 (below contact node i) the node carries: all of the last element's [1]";
+  final parameter Units.Force fn_node[nContact] = {above[i]*Fn_e[i] + below[i]*Fn_e[min(i + 1, N)] for i in 1:nContact} "Normal force of contact node i: half of each adjacent element's (all of the end elements' at nodes 1 and N-1)";
+  final parameter Units.Torque rFn_node[nContact] = {above[i]*r_e[i]*Fn_e[i] + below[i]*r_e[min(i + 1, N)]*Fn_e[min(i + 1, N)] for i in 1:nContact} "Contact radius times normal force of contact node i (same shares)";
+  final parameter Units.Torque tau0_node[nContact] = {above[i]*mu_s_e[i]*r_e[i]*Fn_e[i] + below[i]*mu_s_e[min(i + 1, N)]*r_e[min(i + 1, N)]*Fn_e[min(i + 1, N)] for i in 1:nContact} "Break-away torque of contact node i: the shares of mu_s r F_n of its elements";
+  final parameter Units.Torque tauK_node[nContact] = {above[i]*mu_k_e[i]*r_e[i]*Fn_e[i] + below[i]*mu_k_e[min(i + 1, N)]*r_e[min(i + 1, N)]*Fn_e[min(i + 1, N)] for i in 1:nContact} "Kinetic torque of contact node i: the shares of mu_k r F_n of its elements";
   Interfaces.Flange_a flange_top "Node 0: rotary table / quill (connect the speed source or the top drive)"
     annotation (Placement(transformation(extent={{-110,-10},{-90,10}})));
   Interfaces.Flange_b flange_bit "Node N: bit (connect the bit-rock friction)"
@@ -43,8 +56,9 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
   Components.SpringDamper element[N](c=k_e, d={beta*k_e[e] for e in 1:N}) "Torsional elements: spring k_e in parallel with the damper beta k_e";
   Components.Drag topDrag(d=alpha*J_node[1]) "Mass-proportional Rayleigh damping of node 0";
   Components.Drag drag[N](d={alpha*J_node[i + 1] for i in 1:N}) "Mass-proportional Rayleigh damping alpha J_i of nodes 1..N";
-  Components.ContactFriction contact[nContact](each mu_s=mu_sContact, each mu_k=mu_kContact,
-    r={if fn_node[i] > 0 then rFn_node[i]/fn_node[i] else D_contact[sec[i]]/2 for i in 1:nContact}) "Wall contact friction of the interior nodes 1..N-1 (enableContact)";
+  Components.ContactFriction contact[nContact](mu_s={if rFn_node[i] > 0 then tau0_node[i]/rFn_node[i] else mu_s_e[i] for i in 1:nContact},
+    mu_k={if rFn_node[i] > 0 then tauK_node[i]/rFn_node[i] else mu_k_e[i] for i in 1:nContact},
+    r={if fn_node[i] > 0 then rFn_node[i]/fn_node[i] else r_e[i] for i in 1:nContact}) "Wall contact friction of the interior nodes 1..N-1 (enableContact): the node's mean coefficients and radius, so that mu r fn = tau0_node, tauK_node";
   Units.AngularVelocity w_bit = node[N].w "Bit angular speed";
   Units.Torque tau_surface = flange_top.tau "Reaction torque at the top flange (torque the string loads the drive with, > 0 in drilling)";
   Units.Angle twist = top.phi - node[N].phi "Twist of the string (top angle - bit angle)";
@@ -55,6 +69,7 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
 equation
   assert(N == sum(nElements), "FEString: N must equal sum(nElements)");
   assert(not enableContact or N >= 2, "FEString: wall contact needs N >= 2 (interior nodes)");
+  assert(mu_kCased <= mu_sCased and mu_kOpen <= mu_sOpen, "FEString: a kinetic wall friction coefficient exceeds its static one");
   connect(flange_top, top.flange_a);
   connect(top.flange_a, topDrag.flange);
   connect(top.flange_b, element[1].flange_a);

@@ -1,17 +1,14 @@
 within DrillStringDynamics.FMUs;
-model DrillString "FE drill string with signal interface: inputs rotary_speed, wob; outputs bit_speed, bit_torque, surface_torque"
-  parameter Units.Length pipe_length = 2000 "Length of the drill pipe section (top)";
-  parameter Units.Diameter pipe_outer_diameter = 0.1270 "Outer diameter D of the drill pipe";
-  parameter Units.Diameter pipe_inner_diameter = 0.1086 "Inner diameter d of the drill pipe (0 <= d < D)";
-  parameter Units.Density pipe_density = 7850 "Steel density rho of the drill pipe";
-  parameter Units.ShearModulus pipe_shear_modulus = 7.96e10 "Shear modulus G of the drill pipe";
-  parameter Units.Length collar_length = 150 "Length of the drill collar section (BHA, at the bit)";
-  parameter Units.Diameter collar_outer_diameter = 0.2286 "Outer diameter D of the drill collars";
-  parameter Units.Diameter collar_inner_diameter = 0.0762 "Inner diameter d of the drill collars (0 <= d < D)";
-  parameter Units.Density collar_density = 7850 "Steel density rho of the drill collars";
-  parameter Units.ShearModulus collar_shear_modulus = 7.96e10 "Shear modulus G of the drill collars";
-  parameter Integer pipe_elements(min=1) = 64 "Number of finite elements in the drill pipe";
-  parameter Integer collar_elements(min=1) = 32 "Number of finite elements in the drill collars";
+model DrillString "FE drill string with signal interface: inputs rotary_speed, wob; outputs bit_speed, bit_torque, surface_torque, virtual sensors, well loads"
+  parameter Integer n_sections(min=1, max=8) = 2 "Number of sections, top to bit (DrillString.fmu: 1 .. 8 section slots)";
+  parameter Records.Section section[n_sections](length={2000, 150}, outer_diameter={0.1270, 0.2286},
+    inner_diameter={0.1086, 0.0762}, contact_diameter={0, 0}, density={7850, 7850}, shear_modulus={7.96e10, 7.96e10},
+    elements={64, 32}) "Sections from the top (the FMU's section slots 1 .. n_sections)";
+  parameter Integer n_nodes(min=2) = 97 "Number of FE nodes, = 1 + sum(section.elements) (as the FMI 3.0 structural parameter)";
+  parameter Records.Well well "The well: hole (mud, casing shoe, wall friction) and parametric profile";
+  parameter Boolean wall_contact = well.hold_inclination > 0 "true: set-valued wall contact at the interior nodes (default: when the profile leaves the vertical; a vertical well has no normal force)";
+  parameter Units.Force contact_wob = 40000 "Weight on bit the soft-string normal forces are computed with (the FMU uses the wob input of each step)";
+  parameter Integer n_sensors(min=2) = 16 "Number of virtual sensors (DrillString.fmu: 16)";
   parameter Real mu_static(unit="1", min=0) = 0.8 "Static friction coefficient mu_s of the bit-rock contact [1]";
   parameter Real mu_kinetic(unit="1", min=0) = 0.5 "Kinetic (Coulomb) friction coefficient mu_c, 0 < mu_c <= mu_s [1]";
   parameter Units.DecayCoefficient gamma(min=0) = 0.9 "Decay coefficient gamma: s/rad (friction_speed = 0) or s/m (friction_speed = 1)";
@@ -24,23 +21,44 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
   parameter Units.DampingCoefficientMass rayleigh_alpha = 0.070416 "Mass-proportional Rayleigh coefficient (used when damping_from_ratio = false)";
   parameter Units.DampingCoefficientStiffness rayleigh_beta = 0.00132142 "Stiffness-proportional Rayleigh coefficient (used when damping_from_ratio = false)";
   parameter Units.AngularVelocity w_crit = 2000 "Inverse time constant [1/s] with which the top node follows the rotary_speed input";
+  final parameter Integer N = n_nodes - 1 "Number of elements";
+  final parameter Integer eSensor[n_sensors] = {min(N, max({if string.md_node[i] <= sensor[k].depth then i else 1 for i in 1:N + 1})) for k in 1:n_sensors} "Element each sensor lies in (the one below a node it lies on)";
+  final parameter Real wSensor[n_sensors](each unit="1") = {(sensor[k].depth - string.md_node[eSensor[k]])/(string.md_node[eSensor[k] + 1] - string.md_node[eSensor[k]]) for k in 1:n_sensors} "Position of each sensor in its element, 0 (top node) .. 1 (bottom node) [1]";
+  final parameter Units.Force W_axial = sum({string.W_e[e]*cos((string.inc[e] + string.inc[e + 1])/2) for e in 1:N}) "Axial component of the string's buoyed weight (the hook load at zero WOB)";
   Interfaces.RealInput rotary_speed(unit="rad/s") "Rotary table (top) angular speed, prescribed [rad/s]";
   Interfaces.RealInput wob(unit="N") "Weight on bit [N], >= 0";
   Interfaces.RealOutput bit_speed(unit="rad/s") "Angular speed of the bit [rad/s]";
   Interfaces.RealOutput bit_torque(unit="N.m") "Torque on bit (> 0 resists forward rotation) [N.m]";
   Interfaces.RealOutput surface_torque(unit="N.m") "Torque the string applies to the top drive (> 0 in normal drilling); connect to TopDrive.load_torque [N.m]";
   Interfaces.RealOutput twist(unit="rad") "Twist of the string: top angle minus bit angle [rad]";
+  Interfaces.RealOutput hook_load(unit="N") "Static hook load (rotating string, no axial friction): the tension at the top at the wob input [N]";
+  Interfaces.RealOutput contact_torque(unit="N.m") "Total wall contact torque (> 0 resists forward rotation) [N.m]";
   output Integer bit_mode "Bit mode: -1 backward slip, 0 stuck, 1 forward slip";
+  output Integer stuck_contact_nodes "Number of stuck wall-contact nodes";
+  Interfaces.SensorOutput sensor[n_sensors](depth={2150*(k - 1)/(n_sensors - 1) for k in 1:n_sensors}) "Virtual sensors: speed and torque at measured depths (default: evenly from the top to 2150 m)";
   Sources.Speed rotaryTable(exact=false, w_crit=w_crit) "Top node driven at the rotary_speed input (first-order follower, the input's derivative is not needed)";
-  DrillStrings.FEString string(nSections=2, L={pipe_length, collar_length}, D={pipe_outer_diameter, collar_outer_diameter},
-    d={pipe_inner_diameter, collar_inner_diameter}, rho={pipe_density, collar_density}, G={pipe_shear_modulus, collar_shear_modulus},
-    nElements={pipe_elements, collar_elements}, N=pipe_elements + collar_elements,
+  DrillStrings.FEString string(nSections=n_sections, L=section.length, D=section.outer_diameter,
+    d=section.inner_diameter, rho=section.density, G=section.shear_modulus,
+    D_contact={if section[s].contact_diameter > 0 then section[s].contact_diameter else section[s].outer_diameter for s in 1:n_sections},
+    nElements=section.elements, N=N,
     xi=xi, omega_i=omega_i, omega_j=omega_j,
     alpha=if damping_from_ratio then xi*2*omega_i*omega_j/(omega_i + omega_j) else rayleigh_alpha,
-    beta=if damping_from_ratio then xi*2/(omega_i + omega_j) else rayleigh_beta) "FE drill string (lumped mass)";
+    beta=if damping_from_ratio then xi*2/(omega_i + omega_j) else rayleigh_beta,
+    enableContact=wall_contact, inc={Functions.profileInclination(string.md_node[i], well) for i in 1:N + 1},
+    azi=fill(well.azimuth, N + 1), rho_mud=well.mud_density, wob=contact_wob, shoeDepth=well.shoe_depth,
+    mu_sCased=well.mu_static_cased, mu_kCased=well.mu_kinetic_cased, mu_sOpen=well.mu_static_open,
+    mu_kOpen=well.mu_kinetic_open) "FE drill string (lumped mass) in the well";
   Components.BitRockFriction bitRock(mu_s=mu_static, mu_c=mu_kinetic, gamma=gamma, R_b=bit_radius,
     frictionSpeed=if friction_speed == 1 then Units.FrictionSpeed.SlipRate else Units.FrictionSpeed.Angular) "Bit-rock friction";
 equation
+  assert(n_nodes == 1 + sum(section.elements), "DrillString: n_nodes must equal 1 + sum(section.elements)");
+  for k in 1:n_sensors loop
+    assert(sensor[k].depth >= 0 and sensor[k].depth <= string.md_node[N + 1], "DrillString: a sensor depth must lie on the string");
+    sensor[k].speed = (1 - wSensor[k])*(if eSensor[k] == 1 then string.top.w else string.node[max(eSensor[k] - 1, 1)].w)
+      + wSensor[k]*string.node[eSensor[k]].w;
+    sensor[k].torque = string.k_e[eSensor[k]]*((if eSensor[k] == 1 then string.top.phi else string.node[max(eSensor[k] - 1, 1)].phi)
+      - string.node[eSensor[k]].phi);
+  end for;
   connect(rotary_speed, rotaryTable.w_ref);
   connect(rotaryTable.flange, string.flange_top);
   connect(string.flange_bit, bitRock.flange);
@@ -50,12 +68,29 @@ equation
   surface_torque = string.tau_surface;
   twist = string.twist;
   bit_mode = bitRock.mode;
+  hook_load = W_axial - wob;
+  contact_torque = string.tau_contact;
+  stuck_contact_nodes = string.nStuck;
   annotation (experiment(StartTime=0, StopTime=110, Interval=0.01),
     Documentation(info="<html>
 <p>Signal-interface wrapper of <a href=\"modelica://DrillStringDynamics.DrillStrings.FEString\">FEString</a>
-with the variable names and units of the project's <code>DrillString.fmu</code>. Parameters have the
-pythonfmu FMU's names. The top node follows <code>rotary_speed</code> through a first-order lag of
-time constant 1/w_crit (0.5 ms by default, the internal step of the Python core) so that the
-exported FMU needs no derivative of its input.</p>
+with the variable names and units of the project's <code>DrillString.fmu</code> (FMI 2.0 names):
+the sections <code>section[k].length</code>, <code>.outer_diameter</code>, <code>.inner_diameter</code>,
+<code>.contact_diameter</code>, <code>.density</code>, <code>.shear_modulus</code>,
+<code>.elements</code> (<a href=\"modelica://DrillStringDynamics.Records.Section\">Records.Section</a>,
+an array of <code>n_sections</code>: the FMU's used slots), the well <code>well.mud_density</code>,
+<code>well.shoe_depth</code>, <code>well.mu_static_cased</code>, ..., <code>well.kickoff_depth</code>,
+... (<a href=\"modelica://DrillStringDynamics.Records.Well\">Records.Well</a>), the virtual sensors
+<code>sensor[k].depth</code> with the outputs <code>sensor[k].speed</code> and
+<code>sensor[k].torque</code>, and the outputs <code>hook_load</code>, <code>contact_torque</code> and
+<code>stuck_contact_nodes</code>. <code>n_nodes</code> = 1 + sum(section.elements) is given as in
+the FMI 3.0 FMU (a tool may not size arrays from an Integer array).</p>
+<p>The top node follows <code>rotary_speed</code> through a first-order lag of time constant
+1/w_crit (0.5 ms by default, the internal step of the Python core) so that the exported FMU needs no
+derivative of its input.</p>
+<p>Differences from the FMU: the wall contact is built when the profile leaves the vertical
+(<code>wall_contact</code>; in a vertical well the FMU's contact torque is 0 too), and its
+soft-string normal forces are computed once, with the parameter <code>contact_wob</code>, where the
+FMU uses each step's <code>wob</code> input (the hook load follows the input in both).</p>
 </html>"));
 end DrillString;

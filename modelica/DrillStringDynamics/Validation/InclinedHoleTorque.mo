@@ -13,7 +13,7 @@ model InclinedHoleTorque "Straight inclined hole in steady rotation: surface tor
   DrillStrings.FEString string(nElements={nPipe, nCollar}, N=nPipe + nCollar, alpha=0, beta=0.5, enableContact=true,
     inc=fill(inclination, nPipe + nCollar + 1), wob=weightOnBit) "Paper's string in the straight inclined hole, stiffness-proportional damping only";
   Components.BitRockFriction bitRock(mu_s=0.5, mu_c=0.5) "Bit-rock friction without decay (Coulomb, mu = 0.5): steady sliding";
-  final parameter Units.Torque contactTorque_ref = sum({string.mu_kContact*string.D_contact[s]/2*string.rho[s]*Constants.g_n*Constants.pi/4*(string.D[s]^2 - string.d[s]^2)*(1 - string.rho_mud/string.rho[s])*sin(inclination)*string.L[s] for s in 1:string.nSections}) "Closed form sum over the sections of mu_k r w_b sin(inc) L";
+  final parameter Units.Torque contactTorque_ref = sum({string.mu_kOpen*string.D_contact[s]/2*string.rho[s]*Constants.g_n*Constants.pi/4*(string.D[s]^2 - string.d[s]^2)*(1 - string.rho_mud/string.rho[s])*sin(inclination)*string.L[s] for s in 1:string.nSections}) "Closed form sum over the sections of mu_k r w_b sin(inc) L";
   Units.Torque torqueSplit = string.tau_surface - bitRock.tau "Surface torque minus torque on bit";
   Boolean passed "torqueSplit within relTol of contactTorque_ref (meaningful at the end of the run)";
 equation
