@@ -16,7 +16,11 @@ the Python core.
 * multi-section strings: FEString's section arrays (the 4 km well) against the core's mesh, modes
   and run (Examples.VerticalWell4km);
 * wall contact: soft-string normal forces against Johancsik's recursion; the straight inclined hole's
-  torque split (Validation.InclinedHoleTorque); stuck contact nodes; Examples.DeviatedWell (slow).
+  torque split (Validation.InclinedHoleTorque); stuck contact nodes; Examples.DeviatedWell (slow);
+* a J-well with a casing shoe part-way down (both friction pairs) through FMUs.DrillString against the
+  core's stepper with the same Well: per-element friction, inclinations, node torque bounds, hook load
+  (1e-12), virtual sensors (2 %), and a 110 s stick-slip run (slow, 2 %); an S profile's inclinations;
+* FMUs.DrillString's section slots, well.* parameters and sensor depths against the parameter schema.
   ``modelica_contact_run(ContactCase(...))`` is the Modelica side of a core-vs-Modelica comparison.
 
 rumoca's Python API has no time-varying ``inputs=`` yet, so models with top-level inputs are driven
@@ -888,6 +892,25 @@ def test_shoe_well_contact_matches_core():
     for j, field in enumerate(("speed", "torque")):
         mo = np.array([final(r, f"fmu.sensor[{k}].{field}") for k in range(1, 17)])
         assert np.max(np.abs(mo - core[:, j])) <= RTOL * np.max(np.abs(core[:, j])), (field, mo, core[:, j])
+
+
+def test_s_profile_inclination_matches_core():
+    """An S profile (kick-off 300 m, 2 deg/30 m to 50 deg, drop from 1400 m at 1.5 deg/30 m to 20 deg):
+    Functions.profileInclination at the wrapper's nodes is the core's profile stations interpolated by
+    minimum curvature, to 1e-12 rad."""
+    from drillstring.model.well import Profile, Well
+
+    prof = dict(kickoff_depth=300.0, build_rate=math.radians(2.0) / 30.0, hold_inclination=math.radians(50.0),
+                drop_depth=1400.0, drop_rate=math.radians(1.5) / 30.0, final_inclination=math.radians(20.0))
+    inc_core = Well(Profile(**prof)).contact(shoe_well_geometry()).inclination
+    assert inc_core[-1] == pytest.approx(prof["final_inclination"]) and inc_core.max() == pytest.approx(prof["hold_inclination"])
+    well = ", ".join(f"{k}={v!r}" for k, v in prof.items())
+    body = (f"  DrillStringDynamics.FMUs.DrillString fmu(section(elements={{16, 8}}), n_nodes=25, well({well}));\n"
+            "  DrillStringDynamics.Units.Angle inc[25] = fmu.string.inc \"inclination at the nodes\";\n"
+            "equation\n  fmu.rotary_speed = 0;\n  fmu.wob = 0;")
+    r = simulate(harness(body, name="SProfile"), 0.02, dt=0.01)
+    inc = np.array([final(r, f"inc[{i}]") for i in range(1, 26)])
+    assert np.allclose(inc, inc_core, rtol=0, atol=1e-12), np.max(np.abs(inc - inc_core))
 
 
 @pytest.mark.slow

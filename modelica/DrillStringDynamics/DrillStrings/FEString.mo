@@ -109,12 +109,16 @@ the nodes (<code>inc</code>, <code>azi</code>, e.g. interpolated from the survey
 curvature) give each element's soft-string normal force F_n,e
 (<a href=\"modelica://DrillStringDynamics.Functions.softStringNormalForces\">softStringNormalForces</a>:
 buoyed weight W_e = rho g A L_e (1 - rho_mud/rho), tension from the bit up with <code>wob</code> as the
-compression at the bit). Each element gives half of F_n,e to each of its nodes; the interior nodes
-1..N-1 carry a <a href=\"modelica://DrillStringDynamics.Components.ContactFriction\">ContactFriction</a>
-(<code>contact[i]</code>, set-valued: |tau| &lt;= mu_s r N stuck, mu_k r N against the rotation
-sliding, r = D_contact/2), and the halves at the driven top node 0 and at the bit node N go to nodes 1
-and N-1, so that the torque limits add up over the whole string: in steady rotation
-sum(contact.tau) = sum_e mu_k r_e F_n,e. <code>tau_contact</code> and <code>nStuck</code> give the
+compression at the bit). Element e carries the torque limits mu_s,e r_e F_n,e and mu_k,e r_e F_n,e
+(r_e = D_contact/2; the cased-hole pair <code>mu_sCased</code>, <code>mu_kCased</code> if the element's
+mid depth lies above <code>shoeDepth</code>, else the open-hole pair <code>mu_sOpen</code>,
+<code>mu_kOpen</code>) and gives half of them to each of its nodes; the halves at the driven top node 0
+and at the bit node N go to nodes 1 and N-1, so that the torque limits add up over the whole string
+(the core's lumping). The interior nodes 1..N-1 carry a
+<a href=\"modelica://DrillStringDynamics.Components.ContactFriction\">ContactFriction</a>
+(<code>contact[i]</code>, set-valued: |tau| &lt;= <code>tau0_node[i]</code> stuck,
+<code>tauK_node[i]</code> against the rotation sliding; its coefficients and radius are the node's
+means, mu r fn = tau0_node, tauK_node): in steady rotation sum(contact.tau) = sum_e mu_k,e r_e F_n,e. <code>tau_contact</code> and <code>nStuck</code> give the
 total contact torque and the number of stuck contact nodes. Without contact (the default) the
 string is the vertical one and has no contact component.</p>
 <p><code>N</code> is a parameter of its own (checked against sum(nElements)) because some tools

@@ -17,10 +17,15 @@ class Overview "Overview of the library"
 <li><b>DrillStrings</b>: <code>LumpedFiveDOF</code> (paper Eq. 7-10, Table 3 derived from the
     geometry) and <code>FEString</code> (any number of sections of 2-node torsional elements, lumped
     mass, Rayleigh damping; section arrays and element counts are parameters; optional wall contact
-    friction at the nodes with soft-string normal forces from the well's inclination and azimuth).</li>
-<li><b>Functions</b>: <code>softStringNormalForces</code> (Johancsik's soft-string model).</li>
+    friction at the nodes with soft-string normal forces from the well's inclination and azimuth, and
+    the cased-hole friction pair above a casing shoe, the open-hole pair below).</li>
+<li><b>Records</b>: <code>Section</code> and <code>Well</code>, the parameter groups of the DrillString
+    FMU (<code>section[k].length</code>, <code>well.shoe_depth</code>, ...).</li>
+<li><b>Functions</b>: <code>softStringNormalForces</code> (Johancsik's soft-string model),
+    <code>profileInclination</code> (a parametric J/S well profile).</li>
 <li><b>FMUs</b>: signal-interface wrappers with the variable names and units of the project's
-    FMUs, to be exported as FMUs by a Modelica tool.</li>
+    FMUs (for DrillString: its section slots, well parameters, virtual sensors and well loads), to be
+    exported as FMUs by a Modelica tool.</li>
 <li><b>Examples</b>: the paper's Fig. 6 lumped case, the FE case at 7.33 rad/s, top drive coupled
     to the FE string, a 4 km vertical well with three sections, the paper's string in a J-shaped
     well with wall contact.</li>

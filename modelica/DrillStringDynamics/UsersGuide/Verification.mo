@@ -22,7 +22,14 @@ compiler <b>rumoca 0.10.2</b> (Python API):</p>
     Validation.InclinedHoleTorque (surface torque - torque on bit = sum mu_k r w_b sin(inc) L to
     1e-6, measured 2e-8); stuck contact nodes with zero speed and the holding torque inside the
     static cone; Examples.DeviatedWell (nodes stick and slip with the bit);</li>
-<li>the FMU wrappers: variable names and units, and their runs against the examples and the core.</li>
+<li>a J-well with a casing shoe part-way down (FMUs.DrillString, 16 + 8 elements, both friction pairs
+    acting): the per-element friction pair, the profile's inclinations, the contact nodes' static and
+    kinetic torque bounds and the hook load equal the core's to 1e-12; the virtual sensors agree with
+    the core's within 2 %; a 110 s stick-slip run against the core's: bit-speed peak, period, stuck
+    fraction and the mean surface torque, contact torque and stuck contact node count within 2 %;</li>
+<li>the FMU wrappers: variable names, units and defaults (DrillString's section slots, well
+    parameters and sensors as in the project's parameter schema), and their runs against the examples
+    and the core.</li>
 <li>plug compatibility: connectors defined as in the MSL connect to the flanges and signal inputs.</li>
 </ul>
 <p>OpenModelica and Dymola were not available where the library was written; the library is standard
