@@ -903,7 +903,8 @@ def test_s_profile_inclination_matches_core():
     prof = dict(kickoff_depth=300.0, build_rate=math.radians(2.0) / 30.0, hold_inclination=math.radians(50.0),
                 drop_depth=1400.0, drop_rate=math.radians(1.5) / 30.0, final_inclination=math.radians(20.0))
     inc_core = Well(Profile(**prof)).contact(shoe_well_geometry()).inclination
-    assert inc_core[-1] == pytest.approx(prof["final_inclination"]) and inc_core.max() == pytest.approx(prof["hold_inclination"])
+    assert inc_core[-1] == pytest.approx(prof["final_inclination"])          # the drop ends above the bit
+    assert inc_core.max() == pytest.approx(prof["hold_inclination"])
     well = ", ".join(f"{k}={v!r}" for k, v in prof.items())
     body = (f"  DrillStringDynamics.FMUs.DrillString fmu(section(elements={{16, 8}}), n_nodes=25, well({well}));\n"
             "  DrillStringDynamics.Units.Angle inc[25] = fmu.string.inc \"inclination at the nodes\";\n"
