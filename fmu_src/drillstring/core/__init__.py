@@ -17,8 +17,8 @@ import sysconfig
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-C_SOURCES = ("dscore.c", "ds_well.c")
-SOURCES = C_SOURCES + ("dscore.h", "ds_well.h")
+C_SOURCES = ("dscore.c", "ds_well.c", "ds_controller.c")
+SOURCES = C_SOURCES + ("dscore.h", "ds_well.h", "ds_controller.h")
 N_SCALARS = 19
 N_CONTACT = 3        # state scalars after N_SCALARS when a well is set: contact work, contact torque, stuck nodes
 PROFILE_STATIONS = 6
@@ -54,7 +54,13 @@ class ds_topdrive(C.Structure):
                 ("soft", C.c_int), ("kp", C.c_double), ("ki", C.c_double), ("kp_given", C.c_int),
                 ("ki_given", C.c_int), ("torque_limit", C.c_double), ("lag", C.c_double),
                 ("pipe_impedance", C.c_double), ("stick_slip_frequency", C.c_double),
-                ("stiff_bandwidth", C.c_double), ("bearing_damping", C.c_double)]
+                ("stiff_bandwidth", C.c_double), ("bearing_damping", C.c_double),
+                ("encoder_lag", C.c_double), ("torque_feedback", C.c_double), ("torque_feedback_given", C.c_int),
+                ("highpass_time", C.c_double), ("lowpass_time", C.c_double)]
+
+
+class ds_controller(C.Structure):
+    _fields_ = [(n, C.c_double) for n in ("kp", "ki", "z", "t_vfd", "t_enc", "t_hp", "t_lp")]
 
 
 class ds_lumped(C.Structure):
@@ -150,6 +156,8 @@ _sigs = {
                                    C.POINTER(ds_lumped), _E]),
     "ds_lumped_assemble": (C.c_int, [C.POINTER(ds_lumped), C.POINTER(ds_chain), _E]),
     "ds_topdrive_gains": (C.c_int, [C.POINTER(ds_topdrive), dp, dp, _E]),
+    "ds_topdrive_controller": (C.c_int, [C.POINTER(ds_topdrive), C.POINTER(ds_controller), _E]),
+    "ds_topdrive_impedance": (C.c_int, [C.POINTER(ds_topdrive), C.c_double, dp, dp, _E]),
     "ds_topdrive_total_inertia": (C.c_double, [C.POINTER(ds_topdrive)]),
     "ds_section_polar_moment": (C.c_double, [C.POINTER(ds_section)]),
     "ds_friction_max_slope": (C.c_double, [C.POINTER(ds_friction), C.c_double]),

@@ -10,6 +10,7 @@
  */
 #include "dscore.h"
 #include "ds_well.h"
+#include "ds_controller.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -196,44 +197,11 @@ int ds_lumped_assemble(const ds_lumped *p, ds_chain *out, ds_error *e) {
     return DS_OK;
 }
 
-int ds_topdrive_check(const ds_topdrive *td, ds_error *e) {
-    if (check_positive(e, "inertia", td->inertia)) return DS_ERR;
-    if (check_nonneg(e, "motor_inertia", td->motor_inertia)) return DS_ERR;
-    if (check_positive(e, "gear_ratio", td->gear_ratio)) return DS_ERR;
-    if (td->soft != 0 && td->soft != 1) return fail(e, "mode", (double)td->soft, "must be 0 (stiff) or 1 (soft)");
-    if (td->kp_given && check_nonneg(e, "kp", td->kp)) return DS_ERR;
-    if (td->ki_given && check_nonneg(e, "ki", td->ki)) return DS_ERR;
-    if (check_positive(e, "torque_limit", td->torque_limit)) return DS_ERR;
-    if (check_nonneg(e, "lag", td->lag)) return DS_ERR;
-    if (check_positive(e, "pipe_impedance", td->pipe_impedance)) return DS_ERR;
-    if (check_positive(e, "stick_slip_frequency", td->stick_slip_frequency)) return DS_ERR;
-    if (check_positive(e, "stiff_bandwidth", td->stiff_bandwidth)) return DS_ERR;
-    if (check_nonneg(e, "bearing_damping", td->bearing_damping)) return DS_ERR;
-    return DS_OK;
-}
-
 double ds_topdrive_total_inertia(const ds_topdrive *td) {
     return td->inertia + pow(td->gear_ratio, 2.0) * td->motor_inertia;
 }
 
-int ds_topdrive_gains(const ds_topdrive *td, double *kp, double *ki, ds_error *e) {
-    if (ds_topdrive_check(td, e)) return DS_ERR;
-    double J = ds_topdrive_total_inertia(td);
-    double p, i;
-    if (td->soft) {
-        double ws = 2.0 * DS_PI * td->stick_slip_frequency;
-        p = td->pipe_impedance;
-        i = ws * ws * J;
-    } else {
-        p = J * td->stiff_bandwidth;
-        i = p * td->stiff_bandwidth / 5.0;
-    }
-    if (td->kp_given) p = td->kp;
-    if (td->ki_given) i = td->ki;
-    *kp = p;
-    *ki = i;
-    return DS_OK;
-}
+/* ds_topdrive_check, ds_topdrive_gains: ds_controller.c */
 
 int ds_friction_check(const ds_friction *fr, ds_error *e) {
     if (check_positive(e, "mu_static", fr->mu_static)) return DS_ERR;
@@ -301,7 +269,8 @@ struct ds_stepper {
     int n_nodes, nf, motor, has_bit, off;
     double h, t0;
     double fr[4];          /* mu_s, mu_c, gamma per rad/s, R_b */
-    double td[5];          /* kp, ki, torque_limit, lag, total inertia */
+    double td[DS_TD_N];    /* the controller block (ds_controller.h): kp, ki, torque_limit, lag, total inertia, ... */
+    int ctrl;              /* 1: the controller's filters carry DS_N_CTRL state scalars (after the contact's) */
     double sigma_max, wob_checked;
     double theta;          /* 1/2: trapezoidal rule; > 1/2: theta-method with high-frequency dissipation */
     uint64_t fingerprint, fingerprint_plain;   /* plain: without the well */
@@ -402,15 +371,15 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
     }
     if (ds_chain_check(sys, e)) return NULL;
     if (fr && ds_friction_check(fr, e)) return NULL;
-    double kp = 0.0, ki = 0.0;
-    if (td && ds_topdrive_gains(td, &kp, &ki, e)) return NULL;
+    ds_controller ctl;
+    if (td && ds_topdrive_controller(td, &ctl, e)) return NULL;
     int motor = td ? 1 : 0, off = 1 - motor, n = sys->n_nodes;
     if (n < 1 + off) {
         fail(e, "system", (double)n, "needs at least one free node");
         return NULL;
     }
     int nf = n - off;
-    size_t nd = (size_t)6 * n + (size_t)5 * nf + 2 * ((size_t)2 * nf + DS_N_SCALARS + DS_N_CONTACT);
+    size_t nd = (size_t)6 * n + (size_t)5 * nf + 2 * ((size_t)2 * nf + DS_N_SCALARS + DS_N_CONTACT + DS_N_CTRL);
     ds_stepper *st = (ds_stepper *)calloc(1, sizeof(ds_stepper) + nd * sizeof(double));
     if (!st) {
         fail(e, "n_nodes", (double)n, "out of memory");
@@ -420,7 +389,7 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
     st->md = p; p += n; st->mo = p; p += n; st->cd = p; p += n; st->co = p; p += n;
     st->kel = p; p += n; st->pos = p; p += n;
     st->sl = p; p += nf; st->sdinv = p; p += nf; st->g_top = p; p += nf; st->f_top = p; p += nf; st->y = p; p += nf;
-    st->state = p; p += 2 * nf + DS_N_SCALARS + DS_N_CONTACT;
+    st->state = p; p += 2 * nf + DS_N_SCALARS + DS_N_CONTACT + DS_N_CTRL;
     st->scratch = p;
     memcpy(st->md, sys->m_diag, n * sizeof(double));
     memcpy(st->cd, sys->c_diag, n * sizeof(double));
@@ -435,7 +404,8 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
         double J = ds_topdrive_total_inertia(td);
         st->md[0] += J;
         st->cd[0] += td->bearing_damping;
-        st->td[0] = kp; st->td[1] = ki; st->td[2] = td->torque_limit; st->td[3] = td->lag; st->td[4] = J;
+        ds__controller_block(&ctl, td, st->td);
+        st->ctrl = ds__controller_has_state(st->td);
     }
     st->has_bit = fr ? 1 : 0;
     if (fr) {
@@ -469,7 +439,8 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
     f = fnv1a(f, &st->modal, sizeof(int));
     f = fnv1a(f, st->md, (size_t)5 * n * sizeof(double));   /* md, mo, cd, co, kel */
     f = fnv1a(f, st->fr, sizeof st->fr);
-    f = fnv1a(f, st->td, sizeof st->td);
+    f = fnv1a(f, st->td, 5 * sizeof(double));
+    if (st->ctrl) f = fnv1a(f, st->td + 5, (DS_TD_N - 5) * sizeof(double));
     st->fingerprint = f;
     ds_stepper_reset(st, 0.0);
     return st;
@@ -688,21 +659,36 @@ static double friction(double v_pred, double sigma, double wob, const double *fr
 
 /* the top drive's step (motor mode): the PI speed controller (torque limit, clamping anti-windup, lag) on the
  * quill, coupled with the bit's law through the affine responses of the quill speed (p0 + c00 T_m - cb0 T_b) and
- * the bit speed (pn + cb0 T_m - cbb T_b) to the step-average motor torque T_m and the torque on bit T_b */
+ * the bit speed (pn + cb0 T_m - cbb T_b) to the step-average motor torque T_m and the torque on bit T_b.
+ * Controller filters (ds_controller.h; ks: their state, NULL when off): the band-pass of the measured torque
+ * tau_meas (held over the step) is explicit; the encoder's speed is affine in the quill speed w1 (trapezoidal),
+ * so the commanded torque stays affine in w1 within the step */
 typedef struct {
-    const double *td, *sc;
-    double om_set, v0, h, wob;
+    const double *td, *sc, *ks;
+    double om_set, v0, h, wob, tau_meas;
     int has_bit;
     const double *fr;
 } top_in;
-typedef struct { double tb, mode, tm_avg, w1, sat, x_i_new, tm_new, tsat_new, err_new; } top_out;
+typedef struct { double tb, mode, tm_avg, w1, sat, x_i_new, tm_new, tsat_new, err_new, ks_new[DS_N_CTRL]; } top_out;
 
 static void topdrive_step(const top_in *in, double p0, double pn, double c00, double cb0, double cbb, top_out *o) {
     const double *td = in->td, *sc = in->sc, *fr = in->fr;
     const double h = in->h, wob = in->wob, om_set = in->om_set;
     const int has_bit = in->has_bit;
-    double kp = td[0], ki = td[1], tmax = td[2], tau = td[3];
-    double e0 = om_set - in->v0;
+    double kp = td[0], ki = td[1], tmax = td[2], tau = td[3], z = td[5];
+    const double *ks = in->ks;
+    double wm0 = in->v0, wm_a = 0.0, wm_b = 1.0, fb0 = 0.0, fb1 = 0.0, xhp = 0.0, ybp = 0.0;
+    if (ks) {   /* measured speed wm1 = wm_a + wm_b w1; torque feedback fb = Z BP tau_meas at both ends */
+        wm0 = ks[DS_IK_WMEAS];
+        ds__lag_affine(td[6], h, wm0, in->v0, &wm_a, &wm_b);
+        xhp = ks[DS_IK_XHP];
+        ybp = ks[DS_IK_YBP];
+        if (z > 0.0) ds__bandpass_step(td, h, in->tau_meas, &xhp, &ybp);
+        fb0 = z * ks[DS_IK_YBP];
+        fb1 = z * ybp;
+    }
+    double e0 = om_set - wm0 - fb0;
+    double r1 = om_set - wm_a - fb1;   /* e1 = r1 - wm_b w1 */
     double tm0 = sc[DS_I_TM];
     double a_l, b_l;
     double tb = 0.0, mode = 0.0, tm_avg = 0.0, sat = 0.0;
@@ -714,8 +700,8 @@ static void topdrive_step(const top_in *in, double p0, double pn, double c00, do
         a_l = 0.0;
         b_l = 1.0;
     }
-    double a_c = kp * om_set + ki * (sc[DS_I_XI] + 0.5 * h * e0 + 0.5 * h * om_set);
-    double b_c = kp + 0.5 * h * ki;
+    double a_c = kp * r1 + ki * (sc[DS_I_XI] + 0.5 * h * e0 + 0.5 * h * r1);
+    double b_c = (kp + 0.5 * h * ki) * wm_b;
     double w1 = 0.0;
     for (int attempt = 0; attempt < 2; attempt++) {
         double P, Q;
@@ -740,7 +726,7 @@ static void topdrive_step(const top_in *in, double p0, double pn, double c00, do
             double tc = a_c - b_c * w1;
             if (fabs(tc) <= tmax) {
                 tsat_new = tc;
-                x_i_new = sc[DS_I_XI] + 0.5 * h * (e0 + om_set - w1);
+                x_i_new = sc[DS_I_XI] + 0.5 * h * (e0 + r1 - wm_b * w1);
                 break;
             }
             tsat_new = tc > 0.0 ? tmax : -tmax;
@@ -749,7 +735,8 @@ static void topdrive_step(const top_in *in, double p0, double pn, double c00, do
         }
     }
     o->tb = tb; o->mode = mode; o->tm_avg = tm_avg; o->w1 = w1; o->sat = sat; o->x_i_new = x_i_new;
-    o->tm_new = a_l + b_l * tsat_new; o->tsat_new = tsat_new; o->err_new = om_set - w1;
+    o->tm_new = a_l + b_l * tsat_new; o->tsat_new = tsat_new; o->err_new = r1 - wm_b * w1;
+    o->ks_new[DS_IK_WMEAS] = wm_a + wm_b * w1; o->ks_new[DS_IK_XHP] = xhp; o->ks_new[DS_IK_YBP] = ybp;
 }
 
 /* the top drive's law for the contact solve (ds__top): the torques of one face's responses */
@@ -776,6 +763,8 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
     const double thth_h = theta * theta * h, cnum = theta - 0.5, hh = h * h;
     const int hf = theta != 0.5;
     ds_contact *ct = st->ct;
+    double *ks = st->ctrl ? sc + DS_N_SCALARS + (ct ? DS_N_CONTACT : 0) : NULL;   /* controller filter states */
+    const double string_meas = st->n_nodes > 1 ? 1.0 : 0.0;   /* measured torque: the string's, else the load */
     for (long step = 0; step < n_steps; step++) {
         if (((long)sc[DS_I_N] & (DS_FLUSH_EVERY - 1)) == 0) flush_tiny(st);
         double omega_in = omega_seq[step < n_om ? step : n_om - 1];
@@ -830,7 +819,7 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
         top_out to;
         int contact = ct && ds__contact_active(ct, wob);
         if (contact) {   /* the bit and the wall contact of every node together; y gets the contact torques */
-            top_in ti = {td, sc, omega_in, v[0], h, wob, has_bit, fr};
+            top_in ti = {td, sc, ks, omega_in, v[0], h, wob, load + string_meas * sc[DS_I_TSURF], has_bit, fr};
             ds__top top = {top_law, &ti, 0.0, 0.0, 0.0, 0.0, 0.0};
             tb = ds__contact_solve(ct, y, v, sl, sdinv, cth, h, wob, has_bit ? friction : NULL, fr, &mode,
                                    motor ? &top : NULL);
@@ -838,7 +827,7 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
         } else if (motor == 0) {
             if (has_bit) tb = friction(s_last_free - cth * v[last], sig_bit, wob, fr, &mode);
         } else {
-            top_in ti = {td, sc, omega_in, v[0], h, wob, has_bit, fr};
+            top_in ti = {td, sc, ks, omega_in, v[0], h, wob, load + string_meas * sc[DS_I_TSURF], has_bit, fr};
             topdrive_step(&ti, dot_top - v[0], s_last_free - v[last], h * g_top[0], h * g_top[last], sig_bit, &to);
         }
         if (motor) {
@@ -914,6 +903,7 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
             sc[DS_I_TMAVG] = tm_avg;
             sc[DS_I_ERR] = err_new;
             sc[DS_I_SAT] = sat;
+            if (ks) memcpy(ks, to.ks_new, sizeof to.ks_new);
         }
         sc[DS_I_TSURF] = tsurf;
         sc[DS_I_DDAMP] += h * qd;
@@ -957,7 +947,9 @@ int ds_stepper_advance(ds_stepper *st, long n_steps, const double *omega, long n
 }
 
 /* ------------------------------------------------------------------------------------------ state */
-long ds_state_size(const ds_stepper *st) { return 2L * st->nf + DS_N_SCALARS + (st->ct ? DS_N_CONTACT : 0); }
+long ds_state_size(const ds_stepper *st) {
+    return 2L * st->nf + DS_N_SCALARS + (st->ct ? DS_N_CONTACT : 0) + (st->ctrl ? DS_N_CTRL : 0);
+}
 
 void ds_state_get(const ds_stepper *st, double *out) {
     memcpy(out, st->state, (size_t)ds_state_size(st) * sizeof(double));
@@ -978,7 +970,9 @@ static const char *state_role(const ds_stepper *st, long i) {   /* what entry i 
         "the weight on bit", "the saturation flag", "the initial energy", "the numerically dissipated energy"};
     if (i < st->nf) return st->modal ? "a modal angle coordinate" : "an angle";
     if (i < 2L * st->nf) return st->modal ? "a modal speed coordinate" : "a speed";
-    return scalar[i - 2L * st->nf];
+    if (i < 2L * st->nf + DS_N_SCALARS) return scalar[i - 2L * st->nf];
+    if (st->ct && i < 2L * st->nf + DS_N_SCALARS + DS_N_CONTACT) return "a wall-contact scalar";
+    return "a controller filter state";
 }
 
 static int check_state(const ds_stepper *st, const double *in, ds_error *e) {

@@ -47,10 +47,16 @@ typedef struct { double mu_static, mu_kinetic, decay, bit_radius; int friction_s
 
 typedef struct {
     double inertia, motor_inertia, gear_ratio;
-    int soft;                          /* 0 stiff, 1 soft */
+    int soft;                          /* the controller (ds_controller.h): 0 stiff, 1 soft (soft_speed), 2 soft_torque,
+                                        * 3 z_torque */
     double kp, ki;                     /* used when kp_given / ki_given */
     int kp_given, ki_given;
     double torque_limit, lag, pipe_impedance, stick_slip_frequency, stiff_bandwidth, bearing_damping;
+    /* additions (ds_controller.h): encoder filter t_enc [s] (0: none); torque feedback Z [rad/(N.m.s)] (used when
+     * torque_feedback_given, else 1/pipe_impedance for z_torque and 0 otherwise); band-pass t_hp, t_lp [s] */
+    double encoder_lag, torque_feedback;
+    int torque_feedback_given;
+    double highpass_time, lowpass_time;
 } ds_topdrive;
 
 typedef struct { double J_p, J_c, J_b, k_p, c_p, c_b, pipe_length, collar_length; } ds_lumped;

@@ -338,7 +338,7 @@ def _depends(spec):
     """calculatedParameter -> the parameters it depends on (TopDrive's gains in use)."""
     if spec["model"] != "TopDrive":
         return {}
-    gains = ["inertia", "motor_inertia", "gear_ratio", "soft_mode", "gains_from_mode", "pipe_impedance",
+    gains = ["inertia", "motor_inertia", "gear_ratio", "soft_mode", "controller", "gains_from_mode", "pipe_impedance",
              "stick_slip_frequency", "stiff_bandwidth"]
     return {"kp_used": gains + ["kp"], "ki_used": gains + ["ki"]}
 
@@ -463,6 +463,7 @@ def stage_sources(model: str, fmi: int, header: str, dest: Path) -> list[str]:
         "ds_cosim.c": NATIVE / "ds_cosim.c",
         "model.c": MODELS_DIR / model / "model.c",
         "dscore.c": CORE_DIR / "dscore.c", "ds_well.c": CORE_DIR / "ds_well.c", "ds_well.h": CORE_DIR / "ds_well.h",
+        "ds_controller.c": CORE_DIR / "ds_controller.c", "ds_controller.h": CORE_DIR / "ds_controller.h",
         "ds_cosim.h": NATIVE / "ds_cosim.h",
         "model.h": NATIVE / "model.h",
         "stepper_model.h": NATIVE / "stepper_model.h",
@@ -502,7 +503,8 @@ def token_for(spec: dict, source_digest: str) -> str:
 def _source_digest(model: str) -> str:
     h = hashlib.sha256()
     for p in [NATIVE / "ds_cosim.c", NATIVE / "ds_cosim.h", NATIVE / "model.h", NATIVE / "fmi2Functions.c",
-              NATIVE / "fmi3Functions.c", MODELS_DIR / model / "model.c", CORE_DIR / "dscore.c", CORE_DIR / "dscore.h"]:
+              NATIVE / "fmi3Functions.c", MODELS_DIR / model / "model.c", CORE_DIR / "dscore.c", CORE_DIR / "dscore.h",
+              CORE_DIR / "ds_well.c", CORE_DIR / "ds_well.h", CORE_DIR / "ds_controller.c", CORE_DIR / "ds_controller.h"]:
         h.update(p.read_bytes() if p.exists() else b"")
     return h.hexdigest()
 

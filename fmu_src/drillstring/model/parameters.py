@@ -255,8 +255,8 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
        "controller tuning: stiff = high-gain PI (kp = J w_c, ki = kp w_c / 5); soft = SoftSpeed/SoftTorque "
        "(kp = pipe_impedance, ki = (2 pi f_s)^2 J)", scenario="topdrive.mode", fmu="soft_mode",
        models=("TopDrive",), choices=("stiff", "soft"), fmu_codes=(False, True)),
-    _p("fmu.gains_from_mode", "", True, "true: kp and ki from the controller mode; false: the kp and ki "
-       "parameters are used", fmu="gains_from_mode", models=("TopDrive",)),
+    _p("fmu.gains_from_mode", "", True, "true: kp, ki and torque_feedback from the controller; false: the kp, "
+       "ki and torque_feedback parameters are used", fmu="gains_from_mode", models=("TopDrive",)),
     _p("topdrive.kp", "N.m.s/rad", None, "proportional gain (default: from mode)", lower=0.0,
        scenario="topdrive.kp", fmu="kp", models=("TopDrive",), fmu_range=(0.0, 1000000000.0)),
     _p("topdrive.ki", "N.m/rad", None, "integral gain (default: from mode)", lower=0.0,
@@ -276,6 +276,23 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
        lower_open=True, scenario="topdrive.stiff_bandwidth", fmu="stiff_bandwidth", models=("TopDrive",), fmu_range=(0.001, 10000.0)),
     _p("topdrive.bearing_damping", "N.m.s/rad", 0.0, "viscous loss of the top drive to ground", lower=0.0,
        scenario="topdrive.bearing_damping", fmu="bearing_damping", models=("TopDrive",), fmu_range=(0.0, 10000000.0)),
+    _p("topdrive.controller", "", "stiff",
+       "speed controller e = w_set - w_meas - Z BP(s) tau_meas, T_c = kp e + ki int e dt (docs/topdrive.md): stiff "
+       "(kp = J w_c, ki = kp w_c / 5), soft_speed (= mode soft: kp = zeta, ki = (2 pi f_s)^2 J), soft_torque "
+       "(kp = 4 zeta, ki = (2 pi f_s)^2 J), z_torque (kp = 100 zeta, ki = 5 J, Z = 1/zeta); stiff with mode soft is "
+       "soft_speed", scenario="topdrive.controller", fmu="controller", models=("TopDrive",), fmu_range=(0, 3),
+       choices=("stiff", "soft_speed", "soft_torque", "z_torque"), fmu_codes=(0, 1, 2, 3)),
+    _p("topdrive.encoder_lag", "s", 0.0, "time constant t_enc of the speed encoder's first-order filter (0: none)",
+       lower=0.0, scenario="topdrive.encoder_lag", fmu="encoder_lag", models=("TopDrive",), fmu_range=(0.0, 100.0)),
+    _p("topdrive.torque_feedback", "rad/(N.m.s)", None, "torque feedback Z on the band-passed measured string "
+       "torque (default: 1/pipe_impedance for z_torque, 0 otherwise)", lower=0.0,
+       scenario="topdrive.torque_feedback", fmu="torque_feedback", models=("TopDrive",), fmu_range=(0.0, 10.0)),
+    _p("topdrive.highpass_time", "s", 10.0, "time constant t_hp of the band-pass's high-pass (with Z > 0)",
+       lower=0.0, lower_open=True, scenario="topdrive.highpass_time", fmu="highpass_time", models=("TopDrive",),
+       fmu_range=(0.001, 10000.0)),
+    _p("topdrive.lowpass_time", "s", 0.001, "time constant t_lp of the band-pass's low-pass (with Z > 0)",
+       lower=0.0, lower_open=True, scenario="topdrive.lowpass_time", fmu="lowpass_time", models=("TopDrive",),
+       fmu_range=(1e-06, 100.0)),
     # ---- the well: path (parametric profile; survey stations in model/well.py), hole, wall contact
     _p("section.contact_diameter", "m", None, "contact diameter of a section with the borehole wall (tool-joint "
        "OD; default: the outer diameter), >= outer diameter", lower=0.0, lower_open=True,
@@ -319,6 +336,7 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
 
 # calculated FMU parameters: FMU variable -> (unit, description, the schema parameters it depends on)
 _GAIN_INPUTS = ("topdrive.inertia", "topdrive.motor_inertia", "topdrive.gear_ratio", "topdrive.mode",
+                "topdrive.controller",
                 "fmu.gains_from_mode", "topdrive.pipe_impedance", "topdrive.stick_slip_frequency",
                 "topdrive.stiff_bandwidth")
 CALCULATED = {
@@ -443,9 +461,9 @@ def fmu_values(model: str, *, sections=(), friction=None, damping=None, lumped_m
         elif p.name == "damping.c_hat" and c_hat is not None:
             out[p.fmu] = c_hat
         elif g == "topdrive" and topdrive is not None:
-            out[p.fmu] = topdrive.gains()[f] if f in ("kp", "ki") else _code(p, getattr(topdrive, f))
+            out[p.fmu] = topdrive.gains()[f] if f in ("kp", "ki", "torque_feedback") else _code(p, getattr(topdrive, f))
         elif p.name == "fmu.gains_from_mode" and topdrive is not None:
-            out[p.fmu] = topdrive.kp is None and topdrive.ki is None
+            out[p.fmu] = topdrive.kp is None and topdrive.ki is None and topdrive.torque_feedback is None
         elif p.name == "stepper.h" and h is not None:
             out[p.fmu] = h
     return out

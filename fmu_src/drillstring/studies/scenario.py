@@ -116,6 +116,11 @@ Case keys (top level, in [[case]] tables, or as lists under [sweep])
     stick_slip_frequency   frequency the soft tuning aims at [Hz] > 0 [0.178]
     stiff_bandwidth    speed-loop bandwidth of the stiff tuning [rad/s] > 0 [20.0]
     bearing_damping    viscous loss of the top drive to ground [N.m.s/rad] >= 0 [0.0]
+    controller         "stiff", "soft_speed", "soft_torque" or "z_torque" (docs/topdrive.md) ["stiff"; "stiff"
+                       with mode "soft" is soft_speed]
+    encoder_lag        speed encoder's filter time constant [s] >= 0 (0: none) [0.0]
+    torque_feedback    Z on the band-passed measured torque [rad/(N.m.s)] >= 0 [1/zeta for z_torque, else 0]
+    highpass_time, lowpass_time   band-pass time constants t_hp, t_lp [s] > 0 [10.0, 0.001]
 
   [well]               the well the string turns in (engine "core", model "fe") [none]: wall
                        contact at every interior node (core/README.md); the path is a profile or a survey

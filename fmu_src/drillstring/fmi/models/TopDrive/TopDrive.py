@@ -14,8 +14,8 @@ from fmi_plumbing import Fmi2Causality, Fmi2Initial, Fmi2Variability, RealVar, d
 class TopDrive(Fmi2Slave):
 
     description = ("Top drive: quill inertia with the motor folded in through the gear ratio, PI speed "
-                   "controller (stiff or SoftSpeed/SoftTorque tuning) with torque limit, anti-windup and "
-                   "drive-torque lag")
+                   "controller (stiff, SoftSpeed, SoftTorque or Z-Torque) with torque limit, anti-windup, "
+                   "torque feedback, drive-torque lag and encoder filter")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=20.0, step_size=0.01)
 
     def __init__(self, **kwargs):
@@ -32,7 +32,8 @@ class TopDrive(Fmi2Slave):
                     "speed error set-point minus quill speed seen by the controller at the end of the last step",
                     unit="rad/s")
         kp, ki = d.stiff_gains()
-        declare_parameters(self, "TopDrive", starts={"kp": kp, "ki": ki, "pipe_impedance": d.pipe_impedance})
+        declare_parameters(self, "TopDrive", starts={"kp": kp, "ki": ki, "torque_feedback": 0.0,
+                                                     "pipe_impedance": d.pipe_impedance})
         for name, (unit, text, _) in CALCULATED.items():
             var = RealVar(name, causality=Fmi2Causality.calculatedParameter, variability=Fmi2Variability.fixed,
                           initial=Fmi2Initial.calculated, description=text, unit=unit)
@@ -44,8 +45,8 @@ class TopDrive(Fmi2Slave):
         from drillstring.model.parameters import core_values
 
         kw = core_values("TopDrive", "topdrive", p)
-        if core_values("TopDrive", "fmu", p)["gains_from_mode"]:  # kp and ki are then not used
-            kw["kp"] = kw["ki"] = None
+        if core_values("TopDrive", "fmu", p)["gains_from_mode"]:  # kp, ki and torque_feedback are then not used
+            kw["kp"] = kw["ki"] = kw["torque_feedback"] = None
         return TopDriveParams(**kw)
 
     def _gain_getter(self, key):

@@ -1,5 +1,5 @@
-/* TopDrive: the top-drive motor (quill inertia, PI speed loop with torque limit and anti-windup, drive-torque
- * lag) as a native FMU.  Glue only: parameters and inputs -> dscore (ds_topdrive_gains, stepper with the motor
+/* TopDrive: the top-drive motor (quill inertia, the speed controller of ds_controller.h: PI with torque limit and
+ * anti-windup, torque feedback through a band-pass on load_torque, VFD lag, encoder filter) as a native FMU.  Glue only: parameters and inputs -> dscore (ds_topdrive_gains, stepper with the motor
  * at node 0 of a one-node chain); no model equation lives here (see readme.md). */
 #include "model_variables.h"
 
@@ -12,8 +12,10 @@ static void topdrive(const double *val, ds_topdrive *td)
     td->inertia = val[VR_inertia];
     td->motor_inertia = val[VR_motor_inertia];
     td->gear_ratio = val[VR_gear_ratio];
-    td->soft = val[VR_soft_mode] != 0.0;
-    td->kp_given = td->ki_given = val[VR_gains_from_mode] == 0.0;
+    /* the controller's code (0..3; ds_topdrive_check refuses others by name); the former soft_mode = true with
+     * controller 0 (stiff) is soft_speed */
+    td->soft = val[VR_controller] != 0.0 ? (int)val[VR_controller] : (val[VR_soft_mode] != 0.0);
+    td->kp_given = td->ki_given = td->torque_feedback_given = val[VR_gains_from_mode] == 0.0;
     td->kp = val[VR_kp];
     td->ki = val[VR_ki];
     td->torque_limit = val[VR_torque_limit];
@@ -22,6 +24,10 @@ static void topdrive(const double *val, ds_topdrive *td)
     td->stick_slip_frequency = val[VR_stick_slip_frequency];
     td->stiff_bandwidth = val[VR_stiff_bandwidth];
     td->bearing_damping = val[VR_bearing_damping];
+    td->encoder_lag = val[VR_encoder_lag];
+    td->torque_feedback = val[VR_torque_feedback];
+    td->highpass_time = val[VR_highpass_time];
+    td->lowpass_time = val[VR_lowpass_time];
 }
 
 ds_model *model_new(const double *val, double t0, ds_error *e)
