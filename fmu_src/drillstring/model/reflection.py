@@ -23,25 +23,35 @@ from .topdrive import TopDriveParams
 
 PULSE_WIDTH = 100.0   # [m] standard deviation of the Gaussian speed pulse: flat spectrum to about 2 Hz
 PULSE_SPEED = 0.01    # [rad/s] its peak (small: the controller stays linear, far from its torque limit)
+TOP_LENGTH, TOP_ELEMENT = 40.0, 0.5   # [m] the finely meshed top of the pipe (see graded)
 
 
-def pipe(length: float = 3000.0, element_length: float = 10.0, section: Section | None = None) -> Section:
+def pipe(length: float = 2000.0, element_length: float = 8.0, section: Section | None = None) -> Section:
     """A uniform pipe of the drill pipe's cross-section (default: the paper's)."""
     s = section or paper_string().sections[0]
     return replace(s, length=length, elements=int(round(length / element_length)))
 
 
+def graded(sec: Section, top_length: float = TOP_LENGTH, top_element: float = TOP_ELEMENT) -> StringGeometry:
+    """The pipe meshed with short elements at the top: the FE top node carries half an element of pipe, whose
+    inertia the surface torque (the measured torque of z_torque) includes; short elements make it negligible."""
+    top = replace(sec, name="top", length=top_length, elements=int(round(top_length / top_element)))
+    rest = replace(sec, length=sec.length - top_length,
+                   elements=max(1, int(round(sec.elements * (sec.length - top_length) / sec.length))))
+    return StringGeometry((top, rest))
+
+
 def measured_reflection(topdrive: TopDriveParams, frequency, section: Section | None = None, *,
-                        duration: float = 200.0, h: float = 5e-4, sensor_depth: float = 100.0,
-                        sample_every: int = 4) -> np.ndarray:
+                        duration: float = 120.0, h: float = 5e-4, sensor_depth: float = 100.0,
+                        sample_every: int = 8) -> np.ndarray:
     """R(f) of ``topdrive`` measured by simulation (module docstring) at the frequencies ``frequency`` [Hz]."""
     from ..integrate.stepper import Stepper
 
     sec = section or pipe()
     zeta, c = sec.impedance, sec.wave_speed
-    system = fe_system(StringGeometry((sec,)))
+    system = fe_system(graded(sec))
     system.c_diag[-1] += zeta   # the absorbing lower end
-    st = Stepper(system, None, h=h, topdrive=replace(topdrive, pipe_impedance=topdrive.pipe_impedance))
+    st = Stepper(system, None, h=h, topdrive=topdrive)
     x = system.positions[0] - system.positions           # depth of each node from the top
     x0 = 0.5 * (sensor_depth + sec.length)
     g1 = PULSE_SPEED / c * np.exp(-0.5 * ((x - x0) / PULSE_WIDTH) ** 2)   # theta = g(x + c t): up-going
