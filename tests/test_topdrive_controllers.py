@@ -5,6 +5,7 @@ tunings bit for bit, refusals, the reflection coefficient analytic against simul
 from __future__ import annotations
 
 import ctypes
+import json
 import math
 import sys
 import zipfile
@@ -248,3 +249,44 @@ def test_z_torque_coupled_through_the_master_follows_the_monolithic_run(fmus):
     assert np.ptp(truth.data["bit_speed"]) > 5.0       # the bit breaks away and slips
     err = run.data["bit_speed"] - truth.data["bit_speed"]
     assert np.sqrt(np.mean(err ** 2)) < 0.006
+
+
+# ---------------------------------------------------------------------------------------------- tune
+def test_tune_prints_the_gains_and_r_at_the_first_modes(tmp_path, capsys):
+    from drillstring.cli import main
+    from drillstring.model.modal import fe_frequencies
+
+    assert main(["tune", "--json", "--out", str(tmp_path), "--ssp-set", str(tmp_path / "z.ssv"),
+                 "--controller", "z_torque"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    g = paper_string()
+    modes = fe_frequencies(fe_system(g), 3) / (2 * math.pi)
+    assert res["modes_hz"] == pytest.approx(modes, rel=1e-12) and res["pipe_impedance"] == g.sections[0].impedance
+    rows = {r["controller"]: r for r in res["controllers"]}
+    assert set(rows) == set(CONTROLLERS)
+    soft = TopDriveParams.for_string(g, controller="soft_torque", stick_slip_frequency=modes[0])
+    assert rows["soft_torque"]["ki"] == soft.gains()["ki"]
+    assert rows["soft_torque"]["reflection_at_modes"] == list(soft.reflection(modes))
+    assert (tmp_path / "reflection.png").stat().st_size > 0 and (tmp_path / "tune.json").is_file()
+    # the parameter set gives the TopDrive FMU exactly these gains
+    from xml.etree import ElementTree as ET
+
+    from drillstring.model.parameters import core_values
+
+    values = {}
+    for par in ET.parse(tmp_path / "z.ssv").getroot().findall(".//{*}Parameter"):
+        (typed,) = list(par)
+        values[par.get("name").split(".", 1)[1]] = (int if typed.tag.endswith("Integer") else float)(typed.get("value"))
+    assert values["controller"] == 3 and values["stick_slip_frequency"] == modes[0]
+    fmu_gains = TopDriveParams(**core_values("TopDrive", "topdrive", values)).gains()
+    assert (fmu_gains["kp"], fmu_gains["ki"], fmu_gains["torque_feedback"]) == (
+        rows["z_torque"]["kp"], rows["z_torque"]["ki"], rows["z_torque"]["torque_feedback"])
+
+
+def test_tune_says_when_the_first_mode_cannot_be_found(monkeypatch):
+    from drillstring.studies import tune
+
+    monkeypatch.setattr(tune, "fe_frequencies", lambda system, n: np.array([0.0]))
+    with pytest.raises(ParameterError) as e:
+        tune.first_modes(paper_string())
+    assert "the first torsional mode cannot be found" in str(e.value)

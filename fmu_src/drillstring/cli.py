@@ -1,6 +1,7 @@
 """Command-line interface: ``drillstring COMMAND``.  User mistakes give one line and exit code 2.
 
     drillstring modes      natural frequencies of a scenario's string: FE vs the exact shaft
+    drillstring tune       the top drive's controllers tuned for a scenario's string, R(f) at its modes
     drillstring run        run a scenario file: time series, summary.csv, plots, report.md
     drillstring validate   the validation set, one report with pass/fail per criterion
     drillstring build      build the FMUs (build_fmu.py)
@@ -81,6 +82,52 @@ def _modes(args) -> int:
         p = "" if r["paper_rad_s"] is None else f" {r['paper_rad_s']:11.2f} {r['exact_vs_paper_pct']:13.2f}"
         print(f"{r['mode']:>4} {r['fe_hz']:9.4f} {r['exact_hz']:9.4f} {r['fe_rad_s']:10.4f} {r['exact_rad_s']:12.4f} "
               f"{r['fe_vs_exact_pct']:10.3f}{p}")
+    return 0
+
+
+def _tune_topdrive(args, geometry):
+    """The scenario's top drive (its case's [topdrive]; the defaults for the string when it has none)."""
+    from .model.topdrive import TopDriveParams
+    from .studies.scenario import load_scenario
+
+    if args.scenario is not None:
+        sc = load_scenario(args.scenario, engine="core")
+        case = sc.case(args.case) if args.case else sc.cases[0]
+        if case.topdrive is not None:
+            return case.topdrive
+    return TopDriveParams.for_string(geometry)
+
+
+def _tune(args) -> int:
+    from .studies.tune import plot, ssp_set, tune
+
+    label, geometry, mass, head = _modes_string(args)
+    topdrive = _tune_topdrive(args, geometry)
+    res = {**head, "mass": mass, **tune(geometry, topdrive, mass)}
+    files = []
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "tune.json").write_text(json.dumps(res, indent=1))
+        files += [out / "tune.json", plot(res, topdrive, out / "reflection.png")]
+    if args.ssp_set:
+        files.append(ssp_set(res, topdrive, args.controller or topdrive.controller_in_use, Path(args.ssp_set)))
+    if args.json:
+        print(json.dumps({**res, "files": [str(f) for f in files]}, indent=1))
+        return 0
+    modes = ", ".join(f"{f:.4f}" for f in res["modes_hz"])
+    print(f"Top-drive tuning for {label}: FE modes {modes} Hz ({mass} mass), top-section impedance zeta = "
+          f"{res['pipe_impedance']:.6g} N.m.s/rad, top-drive inertia {res['top_inertia']:.6g} kg.m2, "
+          f"drive lag {res['lag']:g} s, encoder filter {res['encoder_lag']:g} s; f_c = first mode")
+    if res["note"]:
+        print(f"note: {res['note']}")
+    print(f"{'controller':<12} {'kp N.m.s/rad':>13} {'ki N.m/rad':>12} {'Z rad/(N.m.s)':>14}  "
+          + " ".join(f"{'R(f' + str(k + 1) + ')':>7}" for k in range(len(res["modes_hz"]))))
+    for r in res["controllers"]:
+        print(f"{r['controller']:<12} {r['kp']:13.6g} {r['ki']:12.6g} {r['torque_feedback']:14.6g}  "
+              + " ".join(f"{x:7.4f}" for x in r["reflection_at_modes"]))
+    for f in files:
+        print(f"wrote {f}")
     return 0
 
 
@@ -171,6 +218,25 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--n-modes", type=int, default=10, help="number of modes (default 10)")
     m.add_argument("--json", action="store_true", help="print JSON (structure: docs/scenarios.md)")
     m.set_defaults(func=_modes)
+
+    t = sub.add_parser("tune", help="the top drive's controllers tuned for a string, R(f) at its first modes",
+                       description="For a scenario's string (default: the paper's): its first torsional modes "
+                                   "(FE), the impedance of its top section, the gains of each controller "
+                                   "(stiff, soft_speed, soft_torque, z_torque; f_c = the first mode) and their "
+                                   "reflection coefficient R at the first three modes (docs/topdrive.md).")
+    t.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario file (TOML); its [topdrive] gives the "
+                   "inertia, filters and limits (default: the paper's string and the default top drive)")
+    t.add_argument("--case", metavar="NAME", help="the case whose string and top drive to use")
+    t.add_argument("--pipe-elements", type=int, help="without SCENARIO: elements in the drill pipe (default 64)")
+    t.add_argument("--collar-elements", type=int, help="without SCENARIO: elements in the collars (default 32)")
+    t.add_argument("--mass", choices=("consistent", "lumped", "mixed"),
+                   help="FE mass matrix (default: the scenario's, else consistent)")
+    t.add_argument("--json", action="store_true", help="print JSON")
+    t.add_argument("--out", metavar="DIR", help="write tune.json and reflection.png (R(f) of each controller) there")
+    t.add_argument("--ssp-set", metavar="FILE", help="write one controller's tuning as an SSP parameter set (.ssv)")
+    t.add_argument("--controller", choices=("stiff", "soft_speed", "soft_torque", "z_torque"),
+                   help="the controller of --ssp-set (default: the scenario's)")
+    t.set_defaults(func=_tune)
 
     r = sub.add_parser("run", help="run a scenario file (time series, summary.csv, plots, report.md)",
                        description="Run every case of a scenario file and write results/<scenario>/: per-case "
