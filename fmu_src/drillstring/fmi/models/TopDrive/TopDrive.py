@@ -29,7 +29,8 @@ class TopDrive(Fmi2Slave):
                     unit="rad/s")
         self.output("motor_torque", "motor_torque", "drive torque at the quill (after the lag)", unit="N.m")
         self.output("setpoint_error", "setpoint_error",
-                    "speed error set-point minus quill speed seen by the controller at the end of the last step",
+                    "the controller's error e = set-point - measured speed - Z BP(s) tau_meas at the end of the "
+                    "last step (set-point minus quill speed with the filters off)",
                     unit="rad/s")
         kp, ki = d.stiff_gains()
         declare_parameters(self, "TopDrive", starts={"kp": kp, "ki": ki, "torque_feedback": 0.0,
