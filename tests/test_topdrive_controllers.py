@@ -290,3 +290,23 @@ def test_tune_says_when_the_first_mode_cannot_be_found(monkeypatch):
     with pytest.raises(ParameterError) as e:
         tune.first_modes(paper_string())
     assert "the first torsional mode cannot be found" in str(e.value)
+
+
+# ---------------------------------------------------------------------------------------------- studies
+def test_controller_map_scenario_and_its_summary_against_the_stiff_pi():
+    from drillstring.sweeps.plots import _controllers_section
+    from drillstring.sweeps.runner import load_sweep
+
+    sw = load_sweep(Path(__file__).resolve().parents[1] / "scenarios" / "map_topdrive_controllers.toml")
+    assert {r.case.topdrive.label for r in sw.runs} == set(CONTROLLERS) and len(sw.runs) == 11 * 16 * 4
+    # the summary's counts, on rows whose verdicts are known: two cells, stiff sticks in both
+    def row(ctrl, omega, stick):
+        return {"kind": "map", "status": "ok", "drive": "topdrive", "topdrive_mode": ctrl, "friction_speed": "slip_rate",
+                "stick_slip": stick, "surface_torque_max": 1e3 * (2 if stick else 1),
+                "sweep_json": json.dumps({"rotary_speed.value": omega, "topdrive.controller": ctrl})}
+    rows = [row("stiff", 1.0, True), row("stiff", 2.0, True), row("z_torque", 1.0, False), row("z_torque", 2.0, True),
+            row("soft_speed", 1.0, True), row("soft_speed", 2.0, True)]
+    table = [line for line in _controllers_section(rows) if line.startswith("| slip_rate")]
+    assert table == ["| slip_rate | soft_speed | 2 | 2 | 2 | 0 | 0 | 2.00 / 2.00 |",
+                     "| slip_rate | z_torque | 2 | 2 | 1 | 1 | 0 | 2.00 / 1.50 |"]
+    assert _controllers_section([r for r in rows if r["topdrive_mode"] == "stiff"]) == []

@@ -97,6 +97,12 @@ class TopDriveParams:
         check_positive("lowpass_time", self.lowpass_time)
 
     @property
+    def label(self) -> str:
+        """The controller as reports name it: the former mode ("stiff", "soft") while ``controller`` is its
+        default, else the controller."""
+        return self.mode if self.controller == "stiff" else self.controller
+
+    @property
     def controller_in_use(self) -> str:
         """The controller the core runs: ``controller``, or soft_speed for the former mode "soft"."""
         return "soft_speed" if self.controller == "stiff" and self.mode == "soft" else self.controller

@@ -138,7 +138,7 @@ def topdrive_plot(results, out: Path) -> Path | None:
     rs = [r for r in results if "motor_torque" in r.run.data.dtype.names]
     if not rs:
         return None
-    rs.sort(key=lambda r: (r.case.friction_speed, r.case.topdrive.mode != "stiff", r.case.name))
+    rs.sort(key=lambda r: (r.case.friction_speed, r.case.topdrive.label != "stiff", r.case.name))
     rows = (("rotary_speed", "quill speed [rad/s]", 1.0), ("motor_torque", "motor torque [kN.m]", 1e-3),
             ("surface_torque", "surface torque [kN.m]", 1e-3), ("bit_speed", "bit speed [rad/s]", 1.0))
     fig, axes = plt.subplots(len(rows), len(rs), figsize=(3.6 * len(rs) + 0.6, 8.5), squeeze=False,
@@ -156,7 +156,7 @@ def topdrive_plot(results, out: Path) -> Path | None:
             if j == 0:
                 ax.set_ylabel(label, fontsize=8)
             if i == 0:
-                ax.set_title(f"{r.case.name}\n{r.case.topdrive.mode} controller, {r.case.friction_speed}", fontsize=8)
+                ax.set_title(f"{r.case.name}\n{r.case.topdrive.label} controller, {r.case.friction_speed}", fontsize=8)
             ax.tick_params(labelsize=7)
         axes[-1, j].set_xlabel("time [s]", fontsize=8)
     axes[0, 0].legend(fontsize=7, loc="lower right")

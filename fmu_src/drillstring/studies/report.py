@@ -189,7 +189,7 @@ def _cases(study, refs, diffs) -> list:
         c = r.case
         ref = refs[c.name]
         pv = ref.get("stick_slip") if ref else None
-        head = (f"| {c.name} | {c.model} | {c.drive}{' (' + c.topdrive.mode + ')' if c.topdrive else ''} | "
+        head = (f"| {c.name} | {c.model} | {c.drive}{' (' + c.topdrive.label + ')' if c.topdrive else ''} | "
                 f"{c.rotary_speed_value:g} | {c.wob_value / 1e3:g} | {_f(c.xi, 2) if c.xi is not None else '-'} | "
                 f"{c.friction_speed} |")
         if not r.ok:
@@ -225,11 +225,11 @@ def _topdrive(study, refs, diffs) -> list:
          "Plot: `topdrive_signals.png`.", "",
          "| signal | case | controller | friction speed | mean | std | p2p | min | max | f_D [Hz] |",
          "|---|---|---|---|---|---|---|---|---|---|"]
-    order = sorted(rs, key=lambda r: (r.case.friction_speed, r.case.topdrive.mode != "stiff", r.case.name))
+    order = sorted(rs, key=lambda r: (r.case.friction_speed, r.case.topdrive.label != "stiff", r.case.name))
     for key, label, unit, k in TOPDRIVE_SIGNALS:
         for r in order:
             s = r.analysis["topdrive"][key]
-            L.append(f"| {label} [{unit}] | {r.case.name} | {r.case.topdrive.mode} | {r.case.friction_speed} | "
+            L.append(f"| {label} [{unit}] | {r.case.name} | {r.case.topdrive.label} | {r.case.friction_speed} | "
                      f"{_f(k * s['mean'])} | {_f(k * s['std'])} | {_f(k * s['p2p'])} | {_f(k * s['min'])} | "
                      f"{_f(k * s['max'])} | {_f(s['dominant_frequency_hz'], 2)} |")
     L.append("")

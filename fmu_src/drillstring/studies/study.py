@@ -281,7 +281,7 @@ def case_parameters(case: Case) -> dict:
     return {"model": case.model, "drive": case.drive, "engine": "reference" if case.model == "reference" else case.engine,
             "rotary_speed": case.rotary_speed_value, "wob": case.wob_value,
             "xi": "" if case.xi is None else case.xi, "friction_speed": case.friction_speed,
-            "topdrive_mode": case.topdrive.mode if case.topdrive else ""}
+            "topdrive_mode": case.topdrive.label if case.topdrive else ""}
 
 
 BIT_KEYS = ("stuck_fraction", "stuck_fraction_steady", "ssi", "stick_slip", "bit_speed_peak", "stick_slip_period",

@@ -267,7 +267,7 @@ def summary_md(result, files) -> str:
     lines = _summary_head(result)
     if speed_wob:
         lines += _paper_section(sw, rows, grids, verdicts) + _boundary_section(m, verdicts)
-    lines += _modes_section(rows) + _hysteresis_section(sw, rows) + _failures_section(rows)
+    lines += _modes_section(rows) + _controllers_section(rows) + _hysteresis_section(sw, rows) + _failures_section(rows)
     lines += ["## Files", ""] + [f"* `{Path(f).name}`" for f in files] + ["* `runs.parquet/` (one row per run)", ""]
     return "\n".join(lines)
 
@@ -391,6 +391,41 @@ def _modes_section(rows) -> list:
         worse = sum(bool(v["soft"]["stick_slip"]) and not v["stiff"]["stick_slip"] for v in pairs)
         tq = [statistics.median(v[m]["surface_torque_max"] for v in pairs) / 1e3 for m in ("stiff", "soft")]
         lines.append(f"| {fs} | {len(pairs)} | {stiff} | {soft} | {cured} | {worse} | {tq[0]:.2f} / {tq[1]:.2f} |")
+    return lines + [""]
+
+
+def _controllers_section(rows) -> list:
+    """Every swept top-drive controller against the stiff PI, cell by cell (when the controller was swept with
+    stiff among its values; stiff against soft alone is _modes_section): the stick-slip cells of each, the cells
+    each cures and those it makes worse, the median largest surface torque."""
+    import statistics
+
+    ok = [r for r in rows if r["kind"] == "map" and r["status"] == "ok" and r.get("drive") == "topdrive"]
+    labels = sorted({r["topdrive_mode"] for r in ok} - {"stiff"})
+    if not labels or {"stiff", *labels} == {"stiff", "soft"} or "stiff" not in {r["topdrive_mode"] for r in ok}:
+        return []
+    lines = ["## Top-drive controllers against the stiff PI", "",
+             "Cell by cell over the map (the same set-point, WOB and every other swept value).", "",
+             "| friction | controller | cells | stick-slip, stiff | stick-slip, controller | cured | made worse | "
+             "median largest surface torque, stiff / controller [kN.m] |", "|---|---|---|---|---|---|---|---|"]
+    for fs in sorted({r["friction_speed"] for r in ok}):
+        by = {}
+        for r in ok:
+            if r["friction_speed"] == fs:
+                key = tuple(sorted((k, v) for k, v in json.loads(r["sweep_json"] or "{}").items()
+                                   if k not in ("topdrive.mode", "topdrive.controller")))
+                by.setdefault(key, {})[r["topdrive_mode"]] = r
+        for c in labels:
+            pairs = [v for v in by.values() if "stiff" in v and c in v]
+            if not pairs:
+                continue
+            stiff = sum(bool(v["stiff"]["stick_slip"]) for v in pairs)
+            other = sum(bool(v[c]["stick_slip"]) for v in pairs)
+            cured = sum(bool(v["stiff"]["stick_slip"]) and not v[c]["stick_slip"] for v in pairs)
+            worse = sum(bool(v[c]["stick_slip"]) and not v["stiff"]["stick_slip"] for v in pairs)
+            tq = [statistics.median(v[m]["surface_torque_max"] for v in pairs) / 1e3 for m in ("stiff", c)]
+            lines.append(f"| {fs} | {c} | {len(pairs)} | {stiff} | {other} | {cured} | {worse} | "
+                         f"{tq[0]:.2f} / {tq[1]:.2f} |")
     return lines + [""]
 
 

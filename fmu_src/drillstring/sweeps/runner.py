@@ -410,7 +410,7 @@ def parameter_row(spec: RunSpec) -> dict:
     engine = "reference" if c.model == "reference" else ("core" if spec.kind == "hysteresis" else c.engine)
     return {"run_id": spec.run_id, "name": c.name, "kind": spec.kind, "engine": engine, "model": c.model,
             "drive": c.drive,
-            "topdrive_mode": c.topdrive.mode if c.topdrive is not None else "",
+            "topdrive_mode": c.topdrive.label if c.topdrive is not None else "",
             "friction_speed": c.friction_speed, "rotary_speed": c.rotary_speed_value, "wob": c.wob_value,
             "xi": c.xi if c.xi is not None else float("nan"), "t_end": c.t_end, "internal_step": c.internal_step,
             "sweep_json": json.dumps(c.sweep, sort_keys=True), "chain": spec.chain, "direction": spec.direction,

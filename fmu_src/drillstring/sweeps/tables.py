@@ -16,7 +16,8 @@ PAPER_WOB_CASES = (10e3, 30e3, 40e3, 50e3)             # [N] at 6.3 rad/s (Table
 
 # swept key -> column of runs.parquet holding its value
 KEY_COLUMNS = {"rotary_speed.value": "rotary_speed", "wob.value": "wob", "damping.xi": "xi",
-               "topdrive.mode": "topdrive_mode", "friction.friction_speed": "friction_speed"}
+               "topdrive.mode": "topdrive_mode", "topdrive.controller": "topdrive_mode",
+               "friction.friction_speed": "friction_speed"}
 
 
 # ------------------------------------------------------------------------------------------ storage
