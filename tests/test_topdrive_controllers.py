@@ -310,3 +310,51 @@ def test_controller_map_scenario_and_its_summary_against_the_stiff_pi():
     assert table == ["| slip_rate | soft_speed | 2 | 2 | 2 | 0 | 0 | 2.00 / 2.00 |",
                      "| slip_rate | z_torque | 2 | 2 | 1 | 1 | 0 | 2.00 / 1.50 |"]
     assert _controllers_section([r for r in rows if r["topdrive_mode"] == "stiff"]) == []
+
+
+# ---------------------------------------------------------------------------------------------- core state
+def _fig6_stepper(params, contact=None):
+    g = paper_string(32, 16)
+    return Stepper(fe_system(g, Rayleigh.from_ratio(0.03)), BitRockFriction(), h=5e-4, topdrive=params,
+                   contact=contact(g) if contact else None)
+
+
+def test_filter_states_round_trip_and_the_energy_balance_holds():
+    z = td(controller="z_torque", encoder_lag=0.004)
+    st = _fig6_stepper(z)
+    assert st.get_state().size == 2 * st.n_free + core.N_SCALARS + 3
+    assert _fig6_stepper(td()).get_state().size == 2 * st.n_free + core.N_SCALARS   # filters off: the former size
+    sp = np.minimum((np.arange(8000) + 1) * 5e-4 / 5.0, 1.0) * 7.33
+    st.advance_sequence(sp[:4000], 40e3)
+    state, blob = st.get_state(), st.serialize()
+    st.advance_sequence(sp[4000:], 40e3)
+    first = st.get_state()
+    st.set_state(state)
+    st.advance_sequence(sp[4000:], 40e3)
+    assert np.array_equal(st.get_state(), first)
+    st.deserialize(blob)
+    st.advance_sequence(sp[4000:], 40e3)
+    assert np.array_equal(st.get_state(), first)
+    e = st.energy
+    assert abs(e["balance_residual"]) <= 1e-9 * e["input_work"]
+    other = _fig6_stepper(replace(z, torque_feedback=2e-3))
+    with pytest.raises(ParameterError, match="fingerprint"):
+        other.deserialize(blob)
+
+
+def test_z_torque_turns_the_string_in_a_well():
+    from drillstring.model.well import Hole, Profile, Well
+
+    z = td(controller="z_torque")
+    well = Well(Profile(kickoff_depth=500.0, hold_inclination=math.radians(60.0)), Hole(shoe_depth=800.0))
+    st = _fig6_stepper(z, well.contact)
+    sp = np.minimum((np.arange(6000) + 1) * 5e-4 / 2.0, 1.0) * 7.33
+    st.advance_sequence(sp, 40e3)
+    e = st.energy
+    assert e["contact_dissipated"] > 0 and abs(e["balance_residual"]) <= 1e-9 * e["input_work"]
+    ref, vert = _fig6_stepper(z), _fig6_stepper(z, Well().contact)
+    for s_ in (ref, vert):
+        s_.advance_sequence(sp, 40e3)
+    a, b = ref.get_state(), vert.get_state()
+    n = a.size - 3   # [u, v, scalars] + the filters' 3; the vertical well's 3 contact scalars sit in between
+    assert np.array_equal(a[:n], b[:n]) and np.array_equal(a[n:], b[-3:])
