@@ -5,6 +5,7 @@
 
 #include "dscore.h"
 #include "ds_well.h"
+#include "ds_controller.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -41,7 +42,8 @@ struct ds_stepper {
     int n_nodes, nf, motor, has_bit, off;
     double h, t0;
     double fr[4];          /* mu_s, mu_c, gamma per rad/s, R_b */
-    double td[5];          /* kp, ki, torque_limit, lag, total inertia */
+    double td[DS_TD_N];    /* the controller block (ds_controller.h): kp, ki, torque_limit, lag, total inertia, ... */
+    int ctrl;              /* 1: the controller's filters carry DS_N_CTRL state scalars (after the contact's) */
     double sigma_max, wob_checked;
     double theta;          /* 1/2: trapezoidal rule; > 1/2: theta-method with high-frequency dissipation */
     uint64_t fingerprint, fingerprint_plain;   /* plain: without the well */
@@ -85,14 +87,17 @@ double ds__friction(double v_pred, double sigma, double wob, const double *fr, d
 /* ---- the top drive's step (ds_topdrive.c) */
 /* the top drive's step (motor mode): the PI speed controller (torque limit, clamping anti-windup, lag) on the
  * quill, coupled with the bit's law through the affine responses of the quill speed (p0 + c00 T_m - cb0 T_b) and
- * the bit speed (pn + cb0 T_m - cbb T_b) to the step-average motor torque T_m and the torque on bit T_b */
+ * the bit speed (pn + cb0 T_m - cbb T_b) to the step-average motor torque T_m and the torque on bit T_b.
+ * Controller filters (ds_controller.h; ks: their state, NULL when off): the band-pass of the measured torque
+ * tau_meas (held over the step) is explicit; the encoder's speed is affine in the quill speed w1 (trapezoidal),
+ * so the commanded torque stays affine in w1 within the step */
 typedef struct {
-    const double *td, *sc;
-    double om_set, v0, h, wob;
+    const double *td, *sc, *ks;
+    double om_set, v0, h, wob, tau_meas;
     int has_bit;
     const double *fr;
 } top_in;
-typedef struct { double tb, mode, tm_avg, w1, sat, x_i_new, tm_new, tsat_new, err_new; } top_out;
+typedef struct { double tb, mode, tm_avg, w1, sat, x_i_new, tm_new, tsat_new, err_new, ks_new[DS_N_CTRL]; } top_out;
 
 void ds__topdrive_step(const top_in *in, double p0, double pn, double c00, double cb0, double cbb, top_out *o);
 /* the top drive's law for the contact solve (ds__top): the torques of one face's responses */

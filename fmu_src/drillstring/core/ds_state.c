@@ -4,7 +4,9 @@
 
 #define DS_MAGIC 0x31435344u /* "DSC1" little-endian */
 
-long ds_state_size(const ds_stepper *st) { return 2L * st->nf + DS_N_SCALARS + (st->ct ? DS_N_CONTACT : 0); }
+long ds_state_size(const ds_stepper *st) {
+    return 2L * st->nf + DS_N_SCALARS + (st->ct ? DS_N_CONTACT : 0) + (st->ctrl ? DS_N_CTRL : 0);
+}
 
 void ds_state_get(const ds_stepper *st, double *out) {
     memcpy(out, st->state, (size_t)ds_state_size(st) * sizeof(double));
@@ -25,7 +27,9 @@ static const char *state_role(const ds_stepper *st, long i) {   /* what entry i 
         "the weight on bit", "the saturation flag", "the initial energy", "the numerically dissipated energy"};
     if (i < st->nf) return st->modal ? "a modal angle coordinate" : "an angle";
     if (i < 2L * st->nf) return st->modal ? "a modal speed coordinate" : "a speed";
-    return scalar[i - 2L * st->nf];
+    if (i < 2L * st->nf + DS_N_SCALARS) return scalar[i - 2L * st->nf];
+    if (st->ct && i < 2L * st->nf + DS_N_SCALARS + DS_N_CONTACT) return "a wall-contact scalar";
+    return "a controller filter state";
 }
 
 static int check_state(const ds_stepper *st, const double *in, ds_error *e) {

@@ -67,15 +67,15 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
     }
     if (ds_chain_check(sys, e)) return NULL;
     if (fr && ds_friction_check(fr, e)) return NULL;
-    double kp = 0.0, ki = 0.0;
-    if (td && ds_topdrive_gains(td, &kp, &ki, e)) return NULL;
+    ds_controller ctl;
+    if (td && ds_topdrive_controller(td, &ctl, e)) return NULL;
     int motor = td ? 1 : 0, off = 1 - motor, n = sys->n_nodes;
     if (n < 1 + off) {
         fail(e, "system", (double)n, "needs at least one free node");
         return NULL;
     }
     int nf = n - off;
-    size_t nd = (size_t)6 * n + (size_t)5 * nf + 2 * ((size_t)2 * nf + DS_N_SCALARS + DS_N_CONTACT);
+    size_t nd = (size_t)6 * n + (size_t)5 * nf + 2 * ((size_t)2 * nf + DS_N_SCALARS + DS_N_CONTACT + DS_N_CTRL);
     ds_stepper *st = (ds_stepper *)calloc(1, sizeof(ds_stepper) + nd * sizeof(double));
     if (!st) {
         fail(e, "n_nodes", (double)n, "out of memory");
@@ -85,7 +85,7 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
     st->md = p; p += n; st->mo = p; p += n; st->cd = p; p += n; st->co = p; p += n;
     st->kel = p; p += n; st->pos = p; p += n;
     st->sl = p; p += nf; st->sdinv = p; p += nf; st->g_top = p; p += nf; st->f_top = p; p += nf; st->y = p; p += nf;
-    st->state = p; p += 2 * nf + DS_N_SCALARS + DS_N_CONTACT;
+    st->state = p; p += 2 * nf + DS_N_SCALARS + DS_N_CONTACT + DS_N_CTRL;
     st->scratch = p;
     memcpy(st->md, sys->m_diag, n * sizeof(double));
     memcpy(st->cd, sys->c_diag, n * sizeof(double));
@@ -100,7 +100,8 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
         double J = ds_topdrive_total_inertia(td);
         st->md[0] += J;
         st->cd[0] += td->bearing_damping;
-        st->td[0] = kp; st->td[1] = ki; st->td[2] = td->torque_limit; st->td[3] = td->lag; st->td[4] = J;
+        ds__controller_block(&ctl, td, st->td);
+        st->ctrl = ds__controller_has_state(st->td);
     }
     st->has_bit = fr ? 1 : 0;
     if (fr) {
@@ -134,7 +135,8 @@ ds_stepper *ds_stepper_new_opt(const ds_chain *sys, const ds_friction *fr, const
     f = fnv1a(f, &st->modal, sizeof(int));
     f = fnv1a(f, st->md, (size_t)5 * n * sizeof(double));   /* md, mo, cd, co, kel */
     f = fnv1a(f, st->fr, sizeof st->fr);
-    f = fnv1a(f, st->td, sizeof st->td);
+    f = fnv1a(f, st->td, 5 * sizeof(double));
+    if (st->ctrl) f = fnv1a(f, st->td + 5, (DS_TD_N - 5) * sizeof(double));
     st->fingerprint = f;
     ds_stepper_reset(st, 0.0);
     return st;
@@ -322,6 +324,8 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
     const double thth_h = theta * theta * h, cnum = theta - 0.5, hh = h * h;
     const int hf = theta != 0.5;
     ds_contact *ct = st->ct;
+    double *ks = st->ctrl ? sc + DS_N_SCALARS + (ct ? DS_N_CONTACT : 0) : NULL;   /* controller filter states */
+    const double string_meas = st->n_nodes > 1 ? 1.0 : 0.0;   /* measured torque: the string's, else the load */
     for (long step = 0; step < n_steps; step++) {
         if (((long)sc[DS_I_N] & (DS_FLUSH_EVERY - 1)) == 0) ds__flush_tiny(st);
         double omega_in = omega_seq[step < n_om ? step : n_om - 1];
@@ -376,7 +380,7 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
         top_out to;
         int contact = ct && ds__contact_active(ct, wob);
         if (contact) {   /* the bit and the wall contact of every node together; y gets the contact torques */
-            top_in ti = {td, sc, omega_in, v[0], h, wob, has_bit, fr};
+            top_in ti = {td, sc, ks, omega_in, v[0], h, wob, load + string_meas * sc[DS_I_TSURF], has_bit, fr};
             ds__top top = {ds__top_law, &ti, 0.0, 0.0, 0.0, 0.0, 0.0};
             tb = ds__contact_solve(ct, y, v, sl, sdinv, cth, h, wob, has_bit ? ds__friction : NULL, fr, &mode,
                                    motor ? &top : NULL);
@@ -384,7 +388,7 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
         } else if (motor == 0) {
             if (has_bit) tb = ds__friction(s_last_free - cth * v[last], sig_bit, wob, fr, &mode);
         } else {
-            top_in ti = {td, sc, omega_in, v[0], h, wob, has_bit, fr};
+            top_in ti = {td, sc, ks, omega_in, v[0], h, wob, load + string_meas * sc[DS_I_TSURF], has_bit, fr};
             ds__topdrive_step(&ti, dot_top - v[0], s_last_free - v[last], h * g_top[0], h * g_top[last], sig_bit, &to);
         }
         if (motor) {
@@ -460,6 +464,7 @@ static void advance_kernel(ds_stepper *st, long n_steps, const double *omega_seq
             sc[DS_I_TMAVG] = tm_avg;
             sc[DS_I_ERR] = err_new;
             sc[DS_I_SAT] = sat;
+            if (ks) memcpy(ks, to.ks_new, sizeof to.ks_new);
         }
         sc[DS_I_TSURF] = tsurf;
         sc[DS_I_DDAMP] += h * qd;

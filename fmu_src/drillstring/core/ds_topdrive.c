@@ -1,52 +1,31 @@
-/* ds_topdrive: the top drive: its parameter check, the PI gains, the total inertia, and its step law
- * (the PI speed controller with torque limit, anti-windup and lag, solved with the bit's law).  See dscore.h. */
+/* ds_topdrive: the top drive: the total inertia and its step law (the controller of ds_controller.h with torque
+ * limit, anti-windup, drive lag and its filters, solved with the bit's law).  See dscore.h. */
 #include "ds_internal.h"
-
-int ds_topdrive_check(const ds_topdrive *td, ds_error *e) {
-    if (check_positive(e, "inertia", td->inertia)) return DS_ERR;
-    if (check_nonneg(e, "motor_inertia", td->motor_inertia)) return DS_ERR;
-    if (check_positive(e, "gear_ratio", td->gear_ratio)) return DS_ERR;
-    if (td->soft != 0 && td->soft != 1) return fail(e, "mode", (double)td->soft, "must be 0 (stiff) or 1 (soft)");
-    if (td->kp_given && check_nonneg(e, "kp", td->kp)) return DS_ERR;
-    if (td->ki_given && check_nonneg(e, "ki", td->ki)) return DS_ERR;
-    if (check_positive(e, "torque_limit", td->torque_limit)) return DS_ERR;
-    if (check_nonneg(e, "lag", td->lag)) return DS_ERR;
-    if (check_positive(e, "pipe_impedance", td->pipe_impedance)) return DS_ERR;
-    if (check_positive(e, "stick_slip_frequency", td->stick_slip_frequency)) return DS_ERR;
-    if (check_positive(e, "stiff_bandwidth", td->stiff_bandwidth)) return DS_ERR;
-    if (check_nonneg(e, "bearing_damping", td->bearing_damping)) return DS_ERR;
-    return DS_OK;
-}
 
 double ds_topdrive_total_inertia(const ds_topdrive *td) {
     return td->inertia + pow(td->gear_ratio, 2.0) * td->motor_inertia;
 }
 
-int ds_topdrive_gains(const ds_topdrive *td, double *kp, double *ki, ds_error *e) {
-    if (ds_topdrive_check(td, e)) return DS_ERR;
-    double J = ds_topdrive_total_inertia(td);
-    double p, i;
-    if (td->soft) {
-        double ws = 2.0 * DS_PI * td->stick_slip_frequency;
-        p = td->pipe_impedance;
-        i = ws * ws * J;
-    } else {
-        p = J * td->stiff_bandwidth;
-        i = p * td->stiff_bandwidth / 5.0;
-    }
-    if (td->kp_given) p = td->kp;
-    if (td->ki_given) i = td->ki;
-    *kp = p;
-    *ki = i;
-    return DS_OK;
-}
+/* ds_topdrive_check, ds_topdrive_gains: ds_controller.c */
 
 void ds__topdrive_step(const top_in *in, double p0, double pn, double c00, double cb0, double cbb, top_out *o) {
     const double *td = in->td, *sc = in->sc, *fr = in->fr;
     const double h = in->h, wob = in->wob, om_set = in->om_set;
     const int has_bit = in->has_bit;
-    double kp = td[0], ki = td[1], tmax = td[2], tau = td[3];
-    double e0 = om_set - in->v0;
+    double kp = td[0], ki = td[1], tmax = td[2], tau = td[3], z = td[5];
+    const double *ks = in->ks;
+    double wm0 = in->v0, wm_a = 0.0, wm_b = 1.0, fb0 = 0.0, fb1 = 0.0, xhp = 0.0, ybp = 0.0;
+    if (ks) {   /* measured speed wm1 = wm_a + wm_b w1; torque feedback fb = Z BP tau_meas at both ends */
+        wm0 = ks[DS_IK_WMEAS];
+        ds__lag_affine(td[6], h, wm0, in->v0, &wm_a, &wm_b);
+        xhp = ks[DS_IK_XHP];
+        ybp = ks[DS_IK_YBP];
+        if (z > 0.0) ds__bandpass_step(td, h, in->tau_meas, &xhp, &ybp);
+        fb0 = z * ks[DS_IK_YBP];
+        fb1 = z * ybp;
+    }
+    double e0 = om_set - wm0 - fb0;
+    double r1 = om_set - wm_a - fb1;   /* e1 = r1 - wm_b w1 */
     double tm0 = sc[DS_I_TM];
     double a_l, b_l;
     double tb = 0.0, mode = 0.0, tm_avg = 0.0, sat = 0.0;
@@ -58,8 +37,8 @@ void ds__topdrive_step(const top_in *in, double p0, double pn, double c00, doubl
         a_l = 0.0;
         b_l = 1.0;
     }
-    double a_c = kp * om_set + ki * (sc[DS_I_XI] + 0.5 * h * e0 + 0.5 * h * om_set);
-    double b_c = kp + 0.5 * h * ki;
+    double a_c = kp * r1 + ki * (sc[DS_I_XI] + 0.5 * h * e0 + 0.5 * h * r1);
+    double b_c = (kp + 0.5 * h * ki) * wm_b;
     double w1 = 0.0;
     for (int attempt = 0; attempt < 2; attempt++) {
         double P, Q;
@@ -84,7 +63,7 @@ void ds__topdrive_step(const top_in *in, double p0, double pn, double c00, doubl
             double tc = a_c - b_c * w1;
             if (fabs(tc) <= tmax) {
                 tsat_new = tc;
-                x_i_new = sc[DS_I_XI] + 0.5 * h * (e0 + om_set - w1);
+                x_i_new = sc[DS_I_XI] + 0.5 * h * (e0 + r1 - wm_b * w1);
                 break;
             }
             tsat_new = tc > 0.0 ? tmax : -tmax;
@@ -93,7 +72,8 @@ void ds__topdrive_step(const top_in *in, double p0, double pn, double c00, doubl
         }
     }
     o->tb = tb; o->mode = mode; o->tm_avg = tm_avg; o->w1 = w1; o->sat = sat; o->x_i_new = x_i_new;
-    o->tm_new = a_l + b_l * tsat_new; o->tsat_new = tsat_new; o->err_new = om_set - w1;
+    o->tm_new = a_l + b_l * tsat_new; o->tsat_new = tsat_new; o->err_new = r1 - wm_b * w1;
+    o->ks_new[DS_IK_WMEAS] = wm_a + wm_b * w1; o->ks_new[DS_IK_XHP] = xhp; o->ks_new[DS_IK_YBP] = ybp;
 }
 
 /* the top drive's law for the contact solve (ds__top): the torques of one face's responses */

@@ -340,7 +340,7 @@ def _depends(spec):
     """calculatedParameter -> the parameters it depends on (TopDrive's gains in use)."""
     if spec["model"] != "TopDrive":
         return {}
-    gains = ["inertia", "motor_inertia", "gear_ratio", "soft_mode", "gains_from_mode", "pipe_impedance",
+    gains = ["inertia", "motor_inertia", "gear_ratio", "soft_mode", "controller", "gains_from_mode", "pipe_impedance",
              "stick_slip_frequency", "stiff_bandwidth"]
     return {"kp_used": gains + ["kp"], "ki_used": gains + ["ki"]}
 
