@@ -8,7 +8,7 @@ from pathlib import Path
 PKG = Path(__file__).resolve().parents[1] / "fmu_src" / "drillstring"
 
 # reading order, top layer first (the README's layout table lists the same)
-LAYERS = ("cli", "sweeps", "studies", "cosim", "fmi", "analysis", "integrate", "model", "core", "base")
+LAYERS = ("cli", "calibrate", "sweeps", "studies", "cosim", "fmi", "analysis", "integrate", "model", "core", "base")
 BASE = {"errors", "paper", "__init__"}
 
 

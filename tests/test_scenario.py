@@ -256,6 +256,10 @@ def test_shipped_scenarios_validate(path, engine):
         with pytest.raises(ScenarioError, match=r"well = .*engine = 'fmu': the FMUs take"):
             load_scenario(path, engine=engine)   # the FMUs do not carry the well yet: refused by name
         return
+    if engine == "fmu" and "[[geometry.point_inertias]]" in path.read_text():
+        with pytest.raises(ScenarioError, match=r"point_inertias = .*engine = 'fmu': the FMUs take no point"):
+            load_scenario(path, engine=engine)   # nor the point inertias
+        return
     sc = load_scenario(path, engine=engine)
     assert sc.cases and sc.name == path.stem
     assert {c.friction_speed for c in sc.cases} == {"angular", "slip_rate"}   # both readings everywhere

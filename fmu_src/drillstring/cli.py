@@ -5,6 +5,7 @@
     drillstring validate   the validation set, one report with pass/fail per criterion
     drillstring build      build the FMUs (build_fmu.py)
     drillstring sweep      stability maps and hysteresis sweeps (drillstring.sweeps.runner)
+    drillstring calibrate  fit friction, damping and an equivalent string to a measured record
 """
 
 from __future__ import annotations
@@ -154,6 +155,24 @@ def _sweep(args) -> int:
     return 0 if ok == len(sw.runs) else 1
 
 
+def _calibrate(args) -> int:
+    from .calibrate.calibration import calibrate
+
+    cal = calibrate(args.record, args.scenario, args.fit, fit_window=args.fit_window, check_window=args.check_window,
+                    columns=args.columns, out=args.out, case_name=args.case, n_starts=args.starts,
+                    max_nfev=args.max_evaluations, workers=args.workers)
+    f = cal.fit
+    print(f"converged ({f.message}); {f.evaluations} model runs in {f.wall:.1f} s")
+    for p in cal.params:
+        flags = ", ".join(f.flags[p.name])
+        print(f"  {p.name} = {f.values[p.name]:.6g} +- {f.std[p.name]:.2g} {p.unit}" + (f"  [{flags}]" if flags else ""))
+    for label, errors in cal.errors.items():
+        print(f"  {label}: " + ", ".join(f"{k} {100 * e:+.1f} %" for k, (_, _, e) in errors.items()
+                                         if k in ("stick_slip_period", "stuck_fraction", "bit_speed_peak")))
+    print(f"calibrated scenario: {cal.files['scenario']}; report: {cal.files['report']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="drillstring", description="Torsional stick-slip of drill strings: models, FMUs, studies.")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -223,6 +242,25 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--retry-failed", action="store_true", help="run again the runs recorded as failed")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(func=_sweep)
+
+    c = sub.add_parser("calibrate", help="fit friction, damping and an equivalent string to a measured record",
+                       description="Fit parameters of a scenario's string to a measured record (CSV, Parquet or .mat) "
+                                   "driven by its top speed and WOB, on the C core; writes the calibrated scenario, "
+                                   "plots and report.md (docs/calibration.md).")
+    c.add_argument("record", metavar="RECORD", help="the record: .csv (header row), .parquet or .mat")
+    c.add_argument("--scenario", required=True, metavar="BASE.toml", help="the scenario whose string is calibrated")
+    c.add_argument("--fit", required=True, metavar="NAMES",
+                   help="comma-separated parameters, e.g. mu_static,mu_kinetic,decay,xi; also stiffness_scale, "
+                        "inertia_scale, point_inertias[k].inertia; NAME=lo:hi narrows a range")
+    c.add_argument("--fit-window", metavar="A:B", help="fit on A..B s of the record (default: after its first 10 %%)")
+    c.add_argument("--check-window", metavar="C:D", help="report the calibrated model's feature errors on C..D s")
+    c.add_argument("--columns", metavar="MAP.toml", help="column map: channel = { column = ..., unit = ... }")
+    c.add_argument("--case", metavar="NAME", help="the scenario's case (default: its first)")
+    c.add_argument("--out", metavar="DIR", help="output folder (default results/<scenario>_calibrated)")
+    c.add_argument("--starts", type=int, default=8, help="spread starts over the ranges (default 8)")
+    c.add_argument("--max-evaluations", type=int, default=60, help="model runs per refined start (default 60)")
+    c.add_argument("--workers", type=int, default=None, help="processes for the starts (default: the cores)")
+    c.set_defaults(func=_calibrate)
     return p
 
 

@@ -108,7 +108,7 @@ def run_profile(stepper: Stepper, speed, wob, t_end: float, sample_rate: float =
     return Run(data, distances, speeds, stepper.energy, {"h": stepper.h, "sample_rate": sample_rate}, node_torques)
 
 
-SAMPLED_CHANNELS = ("rotary_speed", "bit_speed", "surface_torque", "bit_mode")
+SAMPLED_CHANNELS = ("rotary_speed", "bit_speed", "bit_torque", "surface_torque", "bit_mode")
 
 
 def run_sampled(stepper: Stepper, speed, wob, t_end: float, sample_rate: float = 80.0, distances=(),
@@ -143,6 +143,7 @@ def run_sampled(stepper: Stepper, speed, wob, t_end: float, sample_rate: float =
     data["time"] = stepper.t0 + sc[:, K.I_N] * stepper.h
     data["rotary_speed"] = ns[:, nodes.index(top)]
     data["bit_speed"] = ns[:, nodes.index(bit)]
+    data["bit_torque"] = sc[:, K.I_TBIT]
     data["surface_torque"] = sc[:, K.I_TSURF]
     data["bit_mode"] = sc[:, K.I_MODE]
     speeds = ns @ W[:, nodes].T

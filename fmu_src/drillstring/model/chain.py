@@ -78,6 +78,20 @@ class ChainSystem:
                            self.k_el.copy(), self.positions.copy(), self.name + "+topdrive",
                            dict(self.meta, top_inertia=inertia))
 
+    def with_point_inertias(self, points, length: float) -> "ChainSystem":
+        """Copy with each PointInertia (``depth`` from the top of a string ``length`` [m] long) added to the mass
+        matrix diagonal, split between the two nodes of its element by linear interpolation (the shape functions
+        of ``observation_weights``): the total inertia and its centre are kept; on a node all of it goes there.
+        Rayleigh damping stays alpha M + beta K: the added inertia gets its alpha share (``meta['alpha']``)."""
+        dm = np.zeros(self.n_nodes)
+        for i, p in enumerate(points):
+            p.validate(length, f"point_inertias[{i}].")
+            dm += float(p.inertia) * self.observation_weights(min(max(length - p.depth, 0.0), self.positions[0]))[0]
+        c = self.c_diag + float(self.meta.get("alpha", 0.0)) * dm
+        return ChainSystem(self.m_diag + dm, self.m_off.copy(), c, self.c_off.copy(), self.k_el.copy(),
+                           self.positions.copy(), self.name + f"+{len(points)} point inertias",
+                           dict(self.meta, point_inertias=[(p.depth, p.inertia) for p in points]))
+
     def observation_weights(self, distances) -> np.ndarray:
         """Linear-interpolation matrix W (len(distances) x n_nodes): speeds at the given
         distances above the bit = W @ node_speeds (FE shape functions are linear)."""

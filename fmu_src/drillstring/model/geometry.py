@@ -105,6 +105,27 @@ class StringGeometry:
         return sum(int(s.elements) for s in self.sections)
 
 
+@dataclass(frozen=True)
+class PointInertia:
+    """A rigid inertia on the string (a lab rig's disk, a heavy BHA tool).
+
+    depth    measured depth from the top [m], 0 <= depth <= the string's length
+    inertia  polar mass moment of inertia [kg.m2] > 0
+    """
+
+    depth: float
+    inertia: float
+    name: str = ""
+
+    def validate(self, length: float, prefix: str = "point_inertia.") -> None:
+        from .parameters import check
+
+        check("point_inertia.inertia", self.inertia, prefix + "inertia")
+        d = check("point_inertia.depth", self.depth, prefix + "depth")
+        if d > length * (1.0 + 1e-12):
+            raise ParameterError(prefix + "depth", self.depth, f"below the bit: the string is {length!r} m long")
+
+
 def paper_string(pipe_elements: int = 64, collar_elements: int = 32,
                  pipe_length: float = 2000.0, collar_length: float = 150.0) -> StringGeometry:
     """The paper's Table 1 string: 2000 m of 5" drill pipe and 150 m of 9" collars."""

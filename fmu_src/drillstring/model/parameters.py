@@ -276,6 +276,18 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
        lower_open=True, scenario="topdrive.stiff_bandwidth", fmu="stiff_bandwidth", models=("TopDrive",), fmu_range=(0.001, 10000.0)),
     _p("topdrive.bearing_damping", "N.m.s/rad", 0.0, "viscous loss of the top drive to ground", lower=0.0,
        scenario="topdrive.bearing_damping", fmu="bearing_damping", models=("TopDrive",), fmu_range=(0.0, 10000000.0)),
+    # ---- point inertias at given depths (a lab rig's disk, a heavy BHA tool): [[geometry.point_inertias]], core engine
+    _p("point_inertia.depth", "m", None, "measured depth of a point inertia from the top, 0 <= depth <= the string's "
+       "length; split between the two nodes of its element by linear interpolation (on a node: all of it there)",
+       lower=0.0, scenario="geometry.point_inertias[].depth"),
+    _p("point_inertia.inertia", "kg.m2", None, "polar mass moment of inertia of a point inertia, added to the mass "
+       "matrix diagonal", lower=0.0, lower_open=True, scenario="geometry.point_inertias[].inertia"),
+    # ---- the equivalent string of a calibration (drillstring calibrate): factors the calibrated scenario writes into
+    #      every section's shear modulus and density
+    _p("calibration.stiffness_scale", "1", 1.0, "factor on the shear modulus G of every section (torsional stiffness)",
+       lower=0.0, lower_open=True),
+    _p("calibration.inertia_scale", "1", 1.0, "factor on the density of every section (distributed inertia)",
+       lower=0.0, lower_open=True),
     # ---- the well: path (parametric profile; survey stations in model/well.py), hole, wall contact
     _p("section.contact_diameter", "m", None, "contact diameter of a section with the borehole wall (tool-joint "
        "OD; default: the outer diameter), >= outer diameter", lower=0.0, lower_open=True,
@@ -316,6 +328,20 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
     _p("analysis.steady_window", "s", (70.0, 110.0), "[start, end] of the stick-slip verdict, SSI, peak, period",
        scenario="analysis.steady_window"),
 )
+
+# calibration (drillstring.calibrate): the range the optimiser is confined to and its starts are spread over, within the
+# declared bounds above (tests/test_calibrate.py checks that); the optimiser works in the logarithm of each parameter
+FIT_RANGES = {
+    "friction.mu_static": (0.1, 2.0),
+    "friction.mu_kinetic": (0.05, 2.0),    # and <= mu_static: fitted together, as mu_static and the ratio mu_k / mu_s
+    "friction.decay": (0.05, 20.0),        # s/rad (angular) or s/m (slip_rate)
+    "damping.xi": (0.003, 0.3),
+    "calibration.stiffness_scale": (0.5, 2.0),
+    "calibration.inertia_scale": (0.5, 2.0),
+}
+FIT_RELATIVE_RANGES = {"point_inertia.inertia": (0.2, 5.0)}   # factors on the scenario's own value
+FIT_RATIO_RANGE = (0.1, 1.0)               # mu_kinetic / mu_static when both are fitted
+
 
 # calculated FMU parameters: FMU variable -> (unit, description, the schema parameters it depends on)
 _GAIN_INPUTS = ("topdrive.inertia", "topdrive.motor_inertia", "topdrive.gear_ratio", "topdrive.mode",

@@ -71,6 +71,13 @@ Case keys (top level, in [[case]] tables, or as lists under [sweep])
       shear_modulus    shear modulus G [Pa] > 0 [7.96e10]
       elements         finite elements in the section [-] >= 1 (required)
       contact_diameter diameter touching the borehole wall [m] >= outer_diameter (with [well]) [D]
+    [[geometry.point_inertias]]  rigid inertias at given depths (a lab rig's disk, a heavy BHA tool; engine
+                       "core", fe model), each split between the two nodes of its element by linear
+                       interpolation and added to the mass matrix diagonal (with its share alpha J of the
+                       Rayleigh damping); each with
+      name             label [point<i>]
+      depth            measured depth from the top [m], 0 <= depth <= the string's length (required)
+      inertia          polar mass moment of inertia [kg.m2] > 0 (required)
 
   [damping]            fe model: Rayleigh C = alpha M + beta K (paper Eq. 3-6)
     xi                 damping ratio [-], 0 < xi < 1, at omega_i and omega_j [0.03]; with alpha and beta
@@ -158,7 +165,7 @@ from ..analysis.protocol import OBSERVATION_POINTS, Protocol, default_windows
 from ..model.damping import Rayleigh, rayleigh_coefficients
 from ..errors import ParameterError
 from ..model.friction import BitRockFriction
-from ..model.geometry import Section, StringGeometry, paper_string
+from ..model.geometry import PointInertia, Section, StringGeometry, paper_string
 from ..model.lumped import LumpedParameters, lumped_node_positions
 from ..model.parameters import SCHEMA, SECTION_SLOTS, SENSORS, check, default, fmu_values, scenario_key, sensor_depths
 from ..model.profiles import Ramp, Table
@@ -227,6 +234,7 @@ def _schema_keys(group: str, **override) -> dict:
 SECTION_KEYS = {"name": Key("str"), "length": Key("float"), "outer_diameter": Key("float"),
                 "inner_diameter": Key("float"), "density": Key("float"), "shear_modulus": Key("float"),
                 "elements": Key("int"), "contact_diameter": Key("float")}
+POINT_INERTIA_KEYS = {"name": Key("str"), "depth": Key("float"), "inertia": Key("float")}
 SURVEY_KEYS = ("survey_md", "survey_inclination", "survey_azimuth")   # [well]: stations instead of the profile
 HOLE_KEYS = ("mud_density", "shoe_depth", "mu_static_cased", "mu_kinetic_cased", "mu_static_open", "mu_kinetic_open")
 PROFILE_KEYS = ("kickoff_depth", "build_rate", "hold_inclination", "azimuth", "drop_depth", "drop_rate",
@@ -244,7 +252,8 @@ CASE_SCHEMA = {
     "coupling_scheme": Key("str", SCHEMES),
     "ssp": {"file": Key("str"), "parameter_set": Key("str")},
     "extrapolate_inputs": Key("bool"),
-    "geometry": {"pipe_elements": Key("int"), "collar_elements": Key("int"), "sections": Key("sections")},
+    "geometry": {"pipe_elements": Key("int"), "collar_elements": Key("int"), "sections": Key("sections"),
+                 "point_inertias": Key("point_inertias")},
     "damping": _schema_keys("damping"),
     "friction": _schema_keys("friction", friction_speed=Key("str", FRICTION_SPEEDS)),
     "rotary_speed": _ramp_keys(),
@@ -270,6 +279,7 @@ def schema_keys() -> list[str]:
                 out.append(prefix + k)
     walk(CASE_SCHEMA, "")
     out += [f"geometry.sections.{k}" for k in SECTION_KEYS]
+    out += [f"geometry.point_inertias.{k}" for k in POINT_INERTIA_KEYS]
     return out
 
 
@@ -306,6 +316,7 @@ class Case:
     sweep: dict = field(default_factory=dict)     # swept key path -> value
     raw: dict = field(default_factory=dict)       # the merged case table
     well: Well | None = None                      # [well]: the string turns in this well (core engine)
+    point_inertias: tuple = ()                    # [[geometry.point_inertias]]: PointInertia, top first
 
     @property
     def rotary_speed_value(self) -> float:
@@ -346,7 +357,9 @@ class Case:
         from ..model.fe import fe_system
 
         if self.model == "fe":
-            return fe_system(self.geometry, self.damping, mass=self.mass)
+            system = fe_system(self.geometry, self.damping, mass=self.mass)
+            return system.with_point_inertias(self.point_inertias, self.geometry.length) if self.point_inertias \
+                else system
         return self.lumped_parameters().system()
 
     def contact(self):
@@ -590,6 +603,14 @@ class _Validator:
                 self.fail(kp, val, "must be [start, end]", "type")
             if t == "floats" and not val:
                 self.fail(kp, val, "must not be empty")
+        elif t == "point_inertias":
+            if not isinstance(val, list) or not all(isinstance(s, dict) for s in val):
+                self.fail(kp, val, "must be an array of tables ([[geometry.point_inertias]])", "type")
+            for i, s in enumerate(val):
+                self.table(s, POINT_INERTIA_KEYS, f"{kp}[{i}]")
+                for req in ("depth", "inertia"):
+                    if req not in s:
+                        self.fail(f"{kp}[{i}].{req}", _NOVALUE, "required key missing", "missing")
         elif t == "sections":
             if not isinstance(val, list) or not all(isinstance(s, dict) for s in val):
                 self.fail(kp, val, "must be an array of tables ([[geometry.sections]])", "type")
@@ -610,8 +631,8 @@ class _Validator:
                 close = difflib.get_close_matches(key, schema_keys(), n=1)
                 hint = f"; did you mean '{close[0]}'?" if close else ""
                 self.fail(kp, vals, "unknown key" + hint, "unknown_key")
-            if spec.type == "sections":
-                self.fail(kp, vals, "geometry.sections cannot be swept; use [[case]] tables", "conflict")
+            if spec.type in ("sections", "point_inertias"):
+                self.fail(kp, vals, f"{key} cannot be swept; use [[case]] tables", "conflict")
             if not isinstance(vals, list) or not vals:
                 self.fail(kp, vals, "a swept key takes a non-empty list of values", "type")
             for i, x in enumerate(vals):
@@ -741,6 +762,7 @@ class _Resolver:
         damping, c_hat, xi = self.damping(model)
         friction = self.friction()
         well = self.well(geometry, model)
+        points = self.point_inertias(geometry, model)
         rot = self.profile("rotary_speed", "rad/s")
         wob = self.profile("wob", "N")
         td = self.topdrive(geometry) if drive == "topdrive" else None
@@ -792,7 +814,7 @@ class _Resolver:
                     observation_points=tuple(pts), protocol=protocol, pipe_point=pipe_point,
                     coupling_scheme=g("coupling_scheme", "gauss-seidel"),
                     extrapolate_inputs=bool(g("extrapolate_inputs", False)), ssp=ssp_file,
-                    ssp_parameter_set=ssp_set, sweep=self.sw, raw=self.raw, well=well)
+                    ssp_parameter_set=ssp_set, sweep=self.sw, raw=self.raw, well=well, point_inertias=points)
         if model == "reference":
             if case.wob_constant is None:
                 self.fail("wob", g("wob"), "the reference model takes a constant weight on bit", "conflict")
@@ -834,6 +856,24 @@ class _Resolver:
             self.core(None, sec.validate, prefix=f"{base}[{i}].")   # the core checks, named by the scenario key
             out.append(sec)
         return StringGeometry(tuple(out))
+
+    def point_inertias(self, geometry, model) -> tuple:
+        """[[geometry.point_inertias]]: checked against the string (core engine, fe model)."""
+        pts = self.get("geometry.point_inertias")
+        if not pts:
+            return ()
+        base = self.where("geometry.point_inertias")
+        for bad, why in ((self.engine == "fmu", "engine = 'fmu': the FMUs take no point inertias yet; use engine = "
+                                                "'core'"), (model != "fe", f"model = {model!r}: point inertias need "
+                                                                          "the fe model")):
+            if bad:
+                self.fail("geometry.point_inertias", len(pts), why, "conflict")
+        out = []
+        for i, p in enumerate(pts):
+            pi = PointInertia(float(p["depth"]), float(p["inertia"]), p.get("name", f"point{i}"))
+            self.core(None, pi.validate, geometry.length, prefix=f"{base}[{i}].")
+            out.append(pi)
+        return tuple(out)
 
     def damping(self, model):
         g = self.get
