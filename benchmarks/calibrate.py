@@ -56,6 +56,9 @@ def one(label, scenario, case_name, t_end, fw, cw, tmp: Path):
     for k in ("stick_slip_period", "stuck_fraction", "bit_speed_peak", "bit_torque_mean", "surface_torque_p2p"):
         m, s, e = cal.errors["check window"][k]
         print(f"| {k} | {m:.4g} | {s:.4g} | {100 * e:+.2f} % |")
+    print("refined starts (start -> end, cost):")
+    for start, end, cost, _ in f.starts:
+        print("  " + ", ".join(f"{k.split('.')[-1]} {start[k]:.4g} -> {end[k]:.4g}" for k in f.names) + f"; {cost:.3g}")
     print(f"recovery within the tolerances: {'yes' if ok else 'NO'}")
     print()
     return ok, f.wall

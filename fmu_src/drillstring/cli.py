@@ -258,7 +258,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--case", metavar="NAME", help="the scenario's case (default: its first)")
     c.add_argument("--out", metavar="DIR", help="output folder (default results/<scenario>_calibrated)")
     c.add_argument("--starts", type=int, default=8, help="spread starts over the ranges (default 8)")
-    c.add_argument("--max-evaluations", type=int, default=60, help="model runs per refined start (default 60)")
+    c.add_argument("--max-evaluations", type=int, default=60, help="model runs per least-squares run of a "
+                   "refinement, which restarts up to 5 times (default 60)")
     c.add_argument("--workers", type=int, default=None, help="processes for the starts (default: the cores)")
     c.set_defaults(func=_calibrate)
     return p

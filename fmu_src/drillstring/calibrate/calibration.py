@@ -41,7 +41,7 @@ def parse_window(path, option: str, text: str | None, duration: float, default) 
 
 
 def calibrate(record, scenario, fit_spec: str, fit_window: str | None = None, check_window: str | None = None,
-              columns=None, out=None, case_name: str | None = None, n_starts: int = 8, n_best: int = 3,
+              columns=None, out=None, case_name: str | None = None, n_starts: int = 8, n_best: int = 2,
               max_nfev: int = 60, workers: int | None = None) -> Calibration:
     """Fit ``fit_spec`` of the scenario's case to the record and write the calibrated scenario, the plots and
     report.md into ``out`` (default results/<scenario>_calibrated).  CalibrationError (after report.md is written)

@@ -36,7 +36,8 @@ class Features:
     quantiles: dict                  # channel -> QUANTILE_LEVELS quantiles (SI)
     bit: dict = field(default_factory=dict)        # bit_metrics of the protocol (bit speed recorded)
     torque: dict = field(default_factory=dict)     # channel -> {'mean', 'p2p'} [N.m]
-    curve: tuple | None = None       # (bin edges [rad/s], mean torque / WOB per bin [m]) or None
+    curve: tuple | None = None       # (bin edges [rad/s], mean torque / WOB per bin [m], mean |bit speed| per bin
+    #                                  [rad/s]) or None
     spectra: dict = field(default_factory=dict)    # channel -> (f [Hz], normalised amplitude, dominant f [Hz])
 
 
@@ -76,8 +77,8 @@ def features(t, channels: dict, valid, window, edges=None) -> Features:
 
 
 def friction_curve(channels, use, edges=None) -> tuple:
-    """(edges, mean bit torque / WOB per bin) over the slipping samples (|bit speed| above the stuck limit);
-    an empty bin takes the value of the nearest filled one."""
+    """(edges, mean bit torque / WOB per bin, mean |bit speed| per bin) over the slipping samples (|bit speed|
+    above the stuck limit); an empty bin takes the values of the nearest filled one."""
     w = np.abs(channels["bit_speed"])
     slip = use & (stuck_mode(channels["bit_speed"], use) == 1.0) & (channels["wob"] > 0)
     if edges is None:
@@ -86,12 +87,14 @@ def friction_curve(channels, use, edges=None) -> tuple:
     mu = channels["bit_torque"][slip] / channels["wob"][slip]
     idx = np.clip(np.searchsorted(edges, w[slip], side="right") - 1, 0, CURVE_BINS - 1)
     count = np.bincount(idx, minlength=CURVE_BINS)
-    total = np.bincount(idx, weights=mu, minlength=CURVE_BINS)
     filled = count > 0
     centres = np.arange(CURVE_BINS)
-    mean = np.interp(centres, centres[filled], total[filled] / count[filled]) if np.any(filled) \
-        else np.zeros(CURVE_BINS)
-    return np.asarray(edges), mean
+
+    def mean(x):
+        total = np.bincount(idx, weights=x, minlength=CURVE_BINS)
+        return np.interp(centres, centres[filled], total[filled] / count[filled]) if np.any(filled) \
+            else np.zeros(CURVE_BINS)
+    return np.asarray(edges), mean(mu), mean(w[slip])
 
 
 def residuals(sim: Features, meas: Features) -> np.ndarray:

@@ -32,6 +32,7 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from ..errors import ParameterError
+from ..model.parameters import FIT_RANGES
 from .features import Features, features, residuals
 from .model import Coordinates, apply, simulate
 from .records import RESPONSES, Grid
@@ -109,13 +110,46 @@ class Fit:
     flags: dict = field(default_factory=dict)      # name -> list of 'unidentifiable', 'at bound', 'correlated with x'
 
 
-def _starts(coords: Coordinates, base_x, n: int, seed: int) -> np.ndarray:
-    """The scenario's own values (when inside the box) and ``n`` scrambled Sobol points over the box."""
-    d = coords.lower.size
-    pts = qmc.Sobol(d, scramble=True, seed=seed).random(max(n, 1))
-    xs = coords.lower + pts * (coords.upper - coords.lower)
-    inside = np.all((base_x > coords.lower) & (base_x < coords.upper))
-    return np.vstack([base_x[None, :], xs]) if inside else xs
+def _starts(problem: Problem, n: int, seed: int) -> np.ndarray:
+    """The scenario's own values (when inside the box), the friction law read off the measured friction curve
+    (``curve_values``, when the record has one and friction is fitted) and ``n`` scrambled Sobol points over the
+    box."""
+    coords = problem.coords
+    base = {p.name: p.base for p in coords.params}
+    pts = qmc.Sobol(coords.lower.size, scramble=True, seed=seed).random(max(n, 1))
+    xs = [coords.lower + pts * (coords.upper - coords.lower)]
+    curve = curve_values(problem)
+    for extra in ([dict(base, **curve)] if curve else []) + [base]:
+        x = coords.coordinates(extra)
+        if np.all((x > coords.lower) & (x < coords.upper)):
+            xs.insert(0, x[None, :])
+    return np.vstack(xs)
+
+
+def curve_values(problem: Problem) -> dict:
+    """The fitted friction coefficients of the law mu(v) = mu_k + (mu_s - mu_k) exp(-decay v) fitted directly to
+    the measured friction curve (mean torque / (WOB R_b) against the mean speed per bin; linear least squares in
+    mu_k and mu_s - mu_k on a grid of decays): a start near the valley's floor, where the kinetic coefficient and the
+    decay trade off.  {} without a measured curve or fitted friction."""
+    names = {p.name for p in problem.coords.params}
+    m = problem.measured
+    if m is None or m.curve is None or not names & {"friction.mu_static", "friction.mu_kinetic", "friction.decay"}:
+        return {}
+    fr = problem.case.friction
+    mu = m.curve[1] / fr.bit_radius
+    v = m.curve[2] * (fr.bit_radius if fr.friction_speed == "slip_rate" else 1.0)
+    best = None
+    for g in np.geomspace(*FIT_RANGES["friction.decay"], 200):
+        A = np.column_stack([np.ones_like(v), np.exp(-g * v)])
+        coef, *_ = np.linalg.lstsq(A, mu, rcond=None)
+        err = float(np.sum((A @ coef - mu) ** 2))
+        if coef[0] > 0 and coef[1] >= 0 and (best is None or err < best[0]):
+            best = (err, g, coef)
+    if best is None:
+        return {}
+    _, g, (mu_k, d) = best
+    found = {"friction.mu_static": mu_k + d, "friction.mu_kinetic": mu_k, "friction.decay": g}
+    return {k: float(x) for k, x in found.items() if k in names}
 
 
 def _cost(problem: Problem, x) -> float:
@@ -161,8 +195,7 @@ def fit(problem: Problem, n_starts: int = 8, n_best: int = 2, max_nfev: int = 60
     t0 = time.perf_counter()
     coords = problem.coords
     workers = min(workers or os.cpu_count() or 1, max(n_best, 1))
-    base = coords.coordinates({p.name: p.base for p in coords.params})
-    xs = _starts(coords, base, n_starts, seed)
+    xs = _starts(problem, n_starts, seed)
     costs = _map(_cost, [(problem, x) for x in xs], workers)
     order = np.argsort(costs)[:n_best]
     runs = _map(_refine, [(problem, xs[i], max_nfev) for i in order], workers)

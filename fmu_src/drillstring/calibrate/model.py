@@ -89,6 +89,8 @@ def resolve(case, spec: str) -> list:
                 check(schema, x, name)   # refused naming the parameter when outside its declared bounds
             if not 0.0 < lo < hi:
                 raise ParameterError(name, rng, "needs 0 < lo < hi")
+        if name == "damping.xi" and case.model != "fe":
+            raise ParameterError(name, case.model, "the lumped models are damped by c_hat, not by xi")
         if any(p.name == name for p in out):
             raise ParameterError("--fit", item, "given twice")
         out.append(FitParameter(name, lo, hi, base_value(case, name), schema))
@@ -177,7 +179,8 @@ def simulate(case, grid: Grid, t_end: float, modal: bool | None = None) -> dict:
         raise ParameterError("sample_rate", 1.0 / dt, f"1/sample_rate must be a whole multiple of internal_step {h!r}")
     om = input_steps(grid, h, n * k, "rotary_speed")
     wb = np.maximum(input_steps(grid, h, n * k, "wob"), 0.0)
-    st = Stepper(case.system(), case.friction, h=h, modal=case.well is None if modal is None else modal,
+    modal = case.model == "fe" and case.well is None if modal is None else modal
+    st = Stepper(case.system(), case.friction, h=h, modal=modal,
                  contact=case.contact())
     _start(st, float(grid.channels["rotary_speed"][0]))
     run = run_sampled(st, lambda t: om, lambda t: wb, n * dt, sample_rate=1.0 / dt)   # the steps' inputs

@@ -184,7 +184,7 @@ def read_record(path, columns: dict | None = None) -> Record:
         i = int(np.argmax(np.diff(t) <= 0)) if t.size >= 3 else 0
         raise RecordError(path, f"column {used['time'][0]!r}", float(t[i + 1]) if t.size > i + 1 else t.size,
                           f"time must increase strictly (sample {i + 1})")
-    rec = Record(str(path), t - 0.0, {}, {}, _gaps(t), used)
+    rec = Record(str(path), t, {}, {}, _gaps(t), used)
     for ch, x in channels.items():
         rec.channels[ch], rec.flags[ch] = flag_samples(x)
     return rec

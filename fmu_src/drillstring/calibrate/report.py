@@ -63,7 +63,7 @@ def to_toml(doc: dict, prefix: str = "") -> str:
         elif _is_tables(v):
             for item in v:
                 lines += ["", f"[[{key}]]", to_toml(item, key + ".")]
-    return "\n".join(line for line in lines if line is not None).strip("\n") + "\n"
+    return "\n".join(lines).strip("\n") + "\n"
 
 
 def _is_tables(v) -> bool:
