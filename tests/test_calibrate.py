@@ -199,3 +199,19 @@ def test_paper_string_recovers_friction_and_damping(tmp_path):
     cal = calibrate(rec, PAPER, FIT4, fit_window="15:45", check_window="45:60", out=tmp_path,
                     case_name="omega5.24-slip_rate")
     check_recovery(cal, TRUTH)
+
+
+@pytest.mark.parametrize("name,value", [("point_inertias[1].inertia", 0.36), ("calibration.stiffness_scale", 1.15)])
+def test_point_inertia_and_stiffness_scale_are_fitted_into_the_scenario(tmp_path, name, value):
+    """The scenario's friction and damping, the disk 20 % heavier (or the shaft 15 % stiffer): one parameter."""
+    rec = synthetic_record(apply(lab_case(), {name: value}), tmp_path / "r.csv", 14.0)
+    cal = calibrate(rec, LAB, name, fit_window="2:10", out=tmp_path)
+    assert cal.fit.values[name] == pytest.approx(value, rel=0.03)
+    calibrated = load_scenario(cal.files["scenario"]).cases[0]
+    base = lab_case()
+    if name.startswith("point"):
+        assert calibrated.point_inertias[0].inertia == cal.fit.values[name]
+    else:
+        assert calibrated.geometry.sections[0].shear_modulus == pytest.approx(
+            value * base.geometry.sections[0].shear_modulus, rel=0.03)
+        assert calibrated.geometry.sections[0].density == base.geometry.sections[0].density

@@ -156,27 +156,59 @@ def _cost(problem: Problem, x) -> float:
     return float(0.5 * np.sum(problem(x) ** 2))
 
 
+class _Shifted:
+    """The problem in coordinates y = x - lower + 1 >= 1, with a forward-difference Jacobian of absolute step
+    DIFF_STEP (a 2 % change of each parameter, backwards at the upper edge).  Shifted because the trust region
+    starts with the radius |y0|: log coordinates near 0 (a parameter near 1) would start it tiny, and steps of a
+    fraction of a percent see the features' fine-scale roughness and collapse it."""
+
+    def __init__(self, problem: Problem):
+        self.problem = problem
+        self.shift = problem.coords.lower - 1.0
+        self.upper = problem.coords.upper - self.shift
+        self._last = (None, None)
+
+    def __call__(self, y):
+        y = np.asarray(y, float)
+        if self._last[0] is not None and np.array_equal(y, self._last[0]):
+            return self._last[1]
+        r = self.problem(y + self.shift)
+        self._last = (y.copy(), r)
+        return r
+
+    def jac(self, y):
+        r0 = self(y)
+        J = np.empty((r0.size, y.size))
+        for i in range(y.size):
+            h = DIFF_STEP if y[i] + DIFF_STEP <= self.upper[i] else -DIFF_STEP
+            yi = np.array(y, float)
+            yi[i] += h
+            J[:, i] = (self(yi) - r0) / h
+        return J
+
+
 def _refine(problem: Problem, x0, max_nfev: int):
     """Trust-region reflective least squares from x0, restarted from its end (a fresh trust region and Jacobian)
     while a restart lowers the cost by more than RESTART_GAIN, at most RESTARTS times: a long curved valley (the
     kinetic coefficient against the decay) stalls one run's trust region.  Converged: the last run stopped on its
     own tolerances and a restart gained nothing."""
     n0 = problem.evaluations
-    best, x = None, np.asarray(x0, float)
+    f = _Shifted(problem)
+    best, y = None, np.asarray(x0, float) - f.shift
     converged = False
     for _ in range(RESTARTS):
-        res = least_squares(problem, x, bounds=(problem.coords.lower, problem.coords.upper), method="trf",
-                            diff_step=DIFF_STEP, x_scale=1.0, max_nfev=max_nfev)
+        res = least_squares(f, y, jac=f.jac, bounds=(np.ones_like(y), f.upper), method="trf", x_scale=1.0,
+                            max_nfev=max_nfev)
         gained = best is None or res.cost < (1.0 - RESTART_GAIN) * best.cost
         if best is None or res.cost < best.cost:
             best = res
         if not gained:
             converged = res.status > 0
             break
-        x = res.x
+        y = res.x
     message = best.message if converged else f"still improving after {RESTARTS} restarts ({best.message})"
     status = best.status if converged else 0
-    return best.x, best.fun, best.jac, best.cost, status, message, problem.evaluations - n0
+    return best.x + f.shift, best.fun, best.jac, best.cost, status, message, problem.evaluations - n0
 
 
 def _map(fn, args, workers: int):
