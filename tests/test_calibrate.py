@@ -215,3 +215,11 @@ def test_point_inertia_and_stiffness_scale_are_fitted_into_the_scenario(tmp_path
         assert calibrated.geometry.sections[0].shear_modulus == pytest.approx(
             value * base.geometry.sections[0].shear_modulus, rel=0.03)
         assert calibrated.geometry.sections[0].density == base.geometry.sections[0].density
+
+
+def test_a_parameter_the_record_cannot_see_is_flagged_unidentifiable(tmp_path, lab_record):
+    """The shaft's own inertia is 0.3 % of the disk's: its density factor leaves the record unchanged."""
+    cal = calibrate(lab_record, LAB, "mu_static,mu_kinetic,inertia_scale", fit_window="2:10", out=tmp_path)
+    assert "unidentifiable" in cal.fit.flags["calibration.inertia_scale"]
+    assert "unidentifiable" not in cal.fit.flags["friction.mu_static"]
+    assert "unidentifiable" in (tmp_path / "report.md").read_text()

@@ -9,10 +9,11 @@ channel, the protocol's stuck fraction and period, the friction curve) do not de
 the parameters over many cycles.
 
 Method: the box is ``model.FIT_RANGES`` in log coordinates (``model.Coordinates``).  Stage 1 evaluates the cost at
-``n_starts`` points spread over the box (a scrambled Sobol sequence, plus the scenario's own values); stage 2 runs the
-trust-region reflective solver from the ``n_best`` best of them (2-point finite differences of 2 %), restarted from
-its end while that still lowers the cost (``_refine``); the lowest cost wins.
-Starts run in parallel processes (``workers``).
+the scenario's own values, at the friction law read off the measured friction curve (``curve_values``) and at
+``n_starts`` scrambled Sobol points spread over the box; stage 2 runs the trust-region reflective solver from the
+``n_best`` best of them (forward differences of a 2 % change of each parameter, ``_Shifted``), restarted from its end
+while that still lowers the cost (``_refine``); the lowest cost wins.  Starts run in parallel processes
+(``workers``).
 
 Uncertainty: from the Jacobian J at the solution, cov = s^2 (J^T J)^-1 with s^2 = |r|^2 / (m - n), mapped from the
 log coordinates to the parameters; correlations from cov.  A parameter is flagged *unidentifiable* when its relative
