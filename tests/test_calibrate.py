@@ -223,3 +223,12 @@ def test_a_parameter_the_record_cannot_see_is_flagged_unidentifiable(tmp_path, l
     assert "unidentifiable" in cal.fit.flags["calibration.inertia_scale"]
     assert "unidentifiable" not in cal.fit.flags["friction.mu_static"]
     assert "unidentifiable" in (tmp_path / "report.md").read_text()
+
+
+def test_cli_calibrates_and_writes_a_scenario_that_loads(tmp_path, lab_record, capsys):
+    args = ["calibrate", str(lab_record), "--scenario", str(LAB), "--fit", "mu_kinetic", "--fit-window", "2:10",
+            "--check-window", "10:14", "--starts", "2", "--out", str(tmp_path)]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "friction.mu_kinetic = " in out and "check window: stick_slip_period" in out
+    assert load_scenario(tmp_path / "lab_rig_calibrated.toml").cases[0].friction.mu_kinetic != 0.5

@@ -18,7 +18,9 @@ while that still lowers the cost (``_refine``); the lowest cost wins.  Starts ru
 Uncertainty: from the Jacobian J at the solution, cov = s^2 (J^T J)^-1 with s^2 = |r|^2 / (m - n), mapped from the
 log coordinates to the parameters; correlations from cov.  A parameter is flagged *unidentifiable* when its relative
 standard deviation exceeds ``UNIDENTIFIABLE_REL_STD`` or the Jacobian is rank deficient in its direction, *at bound*
-when it ends within 1 % (in log) of its range's edge, and a pair *correlated* beyond ``CORRELATED``.
+when it ends within 1 % (in log) of its range's edge, a pair *correlated* beyond ``CORRELATED``, and a parameter
+*not unique* when another refined start ended more than 5 % away from it with a cost within 3 times the best's
+(``_non_unique``).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from .records import RESPONSES, Grid
 MIN_CYCLES = 3                 # stick-slip cycles the fit window must hold to fit a friction law
 UNIDENTIFIABLE_REL_STD = 0.5
 CORRELATED = 0.95
+NON_UNIQUE_COST, NON_UNIQUE_SPREAD = 3.0, 0.05
 RESTARTS, RESTART_GAIN = 5, 0.01
 DIFF_STEP = 2e-2               # finite-difference step (log coordinates): a 2 % change of each parameter
 FAILED_RESIDUAL = 10.0         # the residual of a parameter set the core refuses (e.g. the step condition)
@@ -243,6 +246,22 @@ def fit(problem: Problem, n_starts: int = 8, n_best: int = 2, max_nfev: int = 60
               [(coords.values(xs[i]), coords.values(run[0]), float(run[3]), int(run[4]))
                for i, run in zip(order, runs)])
     out.flags = _flags(coords, x, values, out.std, corr, J)
+    for name, text in _non_unique(out).items():
+        out.flags[name].append(text)
+    return out
+
+
+def _non_unique(f: Fit) -> dict:
+    """{name: flag} of the parameters on which another refined start ended more than NON_UNIQUE_SPREAD away from
+    the best with a cost within NON_UNIQUE_COST times the best's: the record does not single out one value (the
+    Jacobian at one solution cannot see this)."""
+    out = {}
+    for _, end, cost, _ in f.starts:
+        if end == f.values or cost > NON_UNIQUE_COST * max(f.cost, 1e-300):
+            continue
+        for name in f.names:
+            if abs(end[name] / f.values[name] - 1.0) > NON_UNIQUE_SPREAD and name not in out:
+                out[name] = f"not unique (another start ended at {end[name]:.4g}, cost {cost:.3g})"
     return out
 
 
