@@ -232,3 +232,13 @@ def test_cli_calibrates_and_writes_a_scenario_that_loads(tmp_path, lab_record, c
     out = capsys.readouterr().out
     assert "friction.mu_kinetic = " in out and "check window: stick_slip_period" in out
     assert load_scenario(tmp_path / "lab_rig_calibrated.toml").cases[0].friction.mu_kinetic != 0.5
+
+
+def test_a_gap_in_time_is_excluded_from_the_features(tmp_path, lab_record):
+    lines = lab_record.read_text().splitlines()
+    (tmp_path / "gap.csv").write_text("\n".join(lines[:5001] + lines[5201:]) + "\n")   # 4.999 .. 5.2 s missing
+    rec = read_record(tmp_path / "gap.csv")
+    assert rec.gaps == [(pytest.approx(4.999), pytest.approx(5.2))]
+    grid, whole = to_grid(rec, 0.005, 14.0), to_grid(read_record(lab_record), 0.005, 14.0)
+    near = (grid.time > 4.999 - 0.005) & (grid.time < 5.2 + 0.005)
+    assert np.array_equal(grid.valid, whole.valid & ~near)     # the gap and one interval each side, nothing else

@@ -59,10 +59,10 @@ def to_toml(doc: dict, prefix: str = "") -> str:
     for k, v in doc.items():
         key = f"{prefix}{k}"
         if isinstance(v, dict):
-            lines += ["", f"[{key}]", to_toml(v, key + ".")]
+            lines += ["", f"[{key}]", to_toml(v, key + ".").rstrip("\n")]
         elif _is_tables(v):
             for item in v:
-                lines += ["", f"[[{key}]]", to_toml(item, key + ".")]
+                lines += ["", f"[[{key}]]", to_toml(item, key + ".").rstrip("\n")]
     return "\n".join(lines).strip("\n") + "\n"
 
 
@@ -111,9 +111,11 @@ def overlay_plot(grid, sim: dict, window, out: Path, name: str, title: str) -> P
     ch = chans[0]
     from ..analysis.protocol import spectrum
 
+    f_top = None
     for x, ls, lab in ((grid.channels[ch][:n], "-", "measured"), (sim[ch], "--", "simulated")):
-        f, a, _, _ = spectrum(t, np.where(m, x, np.mean(x[m])), window)
-        k = f <= F_MAX * 5
+        f, a, fd, _ = spectrum(t, np.where(m, x, np.mean(x[m])), window)
+        f_top = f_top or (10.0 * fd if math.isfinite(fd) else F_MAX)   # ten times the measured stick-slip frequency
+        k = f <= f_top
         ax.plot(f[k], a[k], lw=0.8, ls=ls, label=lab)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("normalised amplitude")
