@@ -81,12 +81,35 @@ def one(label, scenario, case_name, t_end, fw, cw, drop, tmp: Path):
     return ok, f.wall
 
 
+def basin(tmp: Path):
+    """Every start refined (the scenario's values, the friction-curve start, 8 Sobol points) on the lab rig's record:
+    how many end within the tolerances."""
+    sc = load_scenario(ROOT / "scenarios/lab_rig.toml")
+    rec = synthetic_record(apply(sc.cases[0], TRUTH), tmp / "record.csv", 20.0)
+    cal = calibrate(rec, ROOT / "scenarios/lab_rig.toml", "mu_static,mu_kinetic,decay,xi", fit_window="2:14",
+                    out=tmp / "out", n_starts=8, n_best=10)
+    print("## lab rig: every start refined (scenario values, friction-curve start, 8 Sobol points over the ranges)")
+    print("| start: mu_s, mu_k, decay, xi | end: mu_s, mu_k, decay, xi | cost | within the tolerances |")
+    print("|---|---|---|---|")
+    hits = 0
+    for start, end, cost, _ in cal.fit.starts:
+        ok = all(abs(end[k] / TRUTH[k] - 1.0) <= tol for k, tol in TOLERANCE.items())
+        hits += ok
+        print("| " + ", ".join(f"{start[k]:.3g}" for k in TRUTH) + " | " + ", ".join(f"{end[k]:.4g}" for k in TRUTH)
+              + f" | {cost:.3g} | {'yes' if ok else 'no'} |")
+    print(f"{hits} of {len(cal.fit.starts)} starts end within the tolerances; the lowest cost is one of them: "
+          f"{'yes' if all(abs(cal.fit.values[k] / TRUTH[k] - 1.0) <= t for k, t in TOLERANCE.items()) else 'NO'}")
+    print()
+
+
 def main():
     walls = []
     for args in CASES:
         with tempfile.TemporaryDirectory() as d:
             ok, wall = one(*args, Path(d))
             walls.append(wall)
+    with tempfile.TemporaryDirectory() as d:
+        basin(Path(d))
     print(f"4-parameter calibration of the 60 s record (paper string, all channels): {walls[0]:.1f} s wall "
           f"(target <= 60 s on 2 cores: {'met' if walls[0] <= 60.0 else 'missed'})")
 
