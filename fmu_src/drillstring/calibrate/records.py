@@ -90,10 +90,6 @@ class Record:
     columns: dict = field(default_factory=dict)
 
     @property
-    def responses(self) -> tuple:
-        return tuple(c for c in RESPONSES if c in self.channels)
-
-    @property
     def duration(self) -> float:
         return float(self.time[-1] - self.time[0])
 
