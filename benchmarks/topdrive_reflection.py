@@ -1,6 +1,6 @@
 """The reflection coefficient R(f) of each top-drive controller: analytic (the core's impedance C(i w) with the
 filters and the inertia) against measured (a pulse up 2000 m of the paper's drill pipe into the top drive, the
-core's motor mode; drillstring.model.reflection), 12 frequencies over 0.05-2 Hz and f_c.  Writes
+core's motor mode; drillstring.studies.reflection), 12 frequencies over 0.05-2 Hz and f_c.  Writes
 docs/results/topdrive_reflection.md.
 
     python benchmarks/topdrive_reflection.py
@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from _results import write
-from drillstring.model.reflection import measured_reflection, pipe
+from drillstring.studies.reflection import measured_reflection, pipe
 from drillstring.model.topdrive import CONTROLLERS, TopDriveParams
 
 F_C = 0.19188   # [Hz] the paper's first mode (its omega_i / 2 pi)

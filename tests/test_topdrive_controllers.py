@@ -25,7 +25,7 @@ from drillstring.model.friction import BitRockFriction
 from drillstring.model.geometry import paper_string
 from drillstring.model.parameters import slot_name
 from drillstring.model.profiles import Ramp, constant
-from drillstring.model.reflection import measured_reflection, pipe
+from drillstring.studies.reflection import measured_reflection, pipe
 from drillstring.model.topdrive import CONTROLLERS, TopDriveParams, topdrive_system
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "native"))

@@ -17,9 +17,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from .fe import fe_system
-from .geometry import Section, StringGeometry, paper_string
-from .topdrive import TopDriveParams
+from ..model.fe import fe_system
+from ..model.geometry import Section, StringGeometry, paper_string
+from ..model.topdrive import TopDriveParams
 
 PULSE_WIDTH = 100.0   # [m] standard deviation of the Gaussian speed pulse: flat spectrum to about 2 Hz
 PULSE_SPEED = 0.01    # [rad/s] its peak (small: the controller stays linear, far from its torque limit)
