@@ -219,6 +219,7 @@ _sigs = {
     "ds_contact_steps": (C.c_double, [_vp]),
     "ds_contact_node_torques": (None, [_vp, dp]),
     "ds_contact_node_bounds": (None, [_vp, dp, dp]),
+    "ds_chain_add_point_inertias": (C.c_int, [C.POINTER(ds_chain), C.c_int, dp, dp, C.c_double, _E]),
     "ds_section_slots": (C.c_int, [C.POINTER(ds_section), dp, C.c_int, C.c_int, _E]),
     "ds_sensor": (C.c_int, [_vp, C.c_double, dp, dp, _E]),
 }
@@ -232,6 +233,13 @@ def raise_error(e: ds_error):
     from ..errors import ParameterError
 
     raise ParameterError(e.variable.decode(errors="replace"), e.value, e.message.decode(errors="replace"))
+
+
+def call(fn, *args):
+    """Call a core function whose last argument is its ds_error; its refusal raises ParameterError."""
+    e = ds_error()
+    if fn(*args, C.byref(e)):
+        raise_error(e)
 
 
 def ptr(a) -> "C._Pointer":

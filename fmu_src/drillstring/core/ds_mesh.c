@@ -184,6 +184,43 @@ int ds_ldl_tridiagonal(int n, const double *diag, const double *off, double *l, 
     return DS_OK;
 }
 
+/* point inertias (a lab rig's disk, a heavy BHA tool) on an assembled chain: each is split between the two nodes of
+ * its element by linear interpolation (the FE shape functions; the total inertia and its centre are kept; on a
+ * node all of it goes there) onto the mass diagonal, with its alpha share of the Rayleigh damping alpha M + beta K */
+int ds_chain_add_point_inertias(ds_chain *c, int n_points, const double *depth, const double *inertia, double alpha,
+                                ds_error *e) {
+    int n = c->n_nodes;
+    const double *pos = c->positions;   /* distance above the bit, decreasing from the top */
+    if (n_points < 0) return fail(e, "n_point_inertias", (double)n_points, "must be >= 0");
+    if (check_nonneg(e, "alpha", alpha)) return DS_ERR;
+    for (int k = 0; k < n_points; k++) {
+        if (check_positive(e, "point_inertia.inertia", inertia[k])) return DS_ERR;
+        if (!isfin(depth[k]) || depth[k] < 0.0 || depth[k] > pos[0] * (1.0 + 1e-12)) {
+            char why[128];
+            snprintf(why, sizeof why, "must lie on the string: 0 <= depth <= %.17g m", pos[0]);
+            return fail(e, "point_inertia.depth", depth[k], why);
+        }
+    }
+    for (int k = 0; k < n_points; k++) {
+        double x = pos[0] - depth[k];
+        x = x < 0.0 ? 0.0 : x;
+        int lo = 0, hi = n - 1;   /* the element [lo, lo + 1] holding x */
+        while (hi - lo > 1) {
+            int mid = (lo + hi) / 2;
+            if (pos[mid] >= x) lo = mid; else hi = mid;
+        }
+        double w = n > 1 ? (pos[lo] - x) / (pos[lo] - pos[lo + 1]) : 0.0;
+        double d_lo = (1.0 - w) * inertia[k], d_hi = w * inertia[k];
+        c->m_diag[lo] += d_lo;
+        c->c_diag[lo] += alpha * d_lo;
+        if (n > 1) {
+            c->m_diag[lo + 1] += d_hi;
+            c->c_diag[lo + 1] += alpha * d_hi;
+        }
+    }
+    return DS_OK;
+}
+
 int ds_section_slots(const ds_section *slots, const double *contact_diameter, int n_slots, int max_nodes,
                      ds_error *e) {
     char name[64];

@@ -176,6 +176,11 @@ DS_API void ds_stepper_factors(const ds_stepper *st, double *l, double *dinv, do
  * slots from the top without a gap; each used one passes the section checks, its contact diameter (tool-joint
  * OD; NULL: none given) is 0 (= the outer diameter) or >= the outer diameter, and the mesh has at most max_nodes
  * nodes.  Returns the number of used slots (>= 1), or -1 with e naming sections[i].<field> */
+/* point inertias [kg.m2] at measured depths [m] from the top added to an assembled chain (positions set): split
+ * between the two nodes of each one's element by linear interpolation, with alpha * inertia on the damping diagonal;
+ * refuses an inertia <= 0 or a depth off the string, naming point_inertia.<field> */
+DS_API int ds_chain_add_point_inertias(ds_chain *c, int n_points, const double *depth, const double *inertia,
+                                       double alpha, ds_error *e);
 DS_API int ds_section_slots(const ds_section *slots, const double *contact_diameter, int n_slots, int max_nodes,
                             ds_error *e);
 /* addition: a virtual sensor at measured depth `depth` from the top [m] (0 <= depth <= string length):

@@ -7,6 +7,7 @@ matrix is a chain of springs k_e between node e and e+1, so K annihilates rigid 
 
 from __future__ import annotations
 
+import ctypes as C
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -80,15 +81,22 @@ class ChainSystem:
 
     def with_point_inertias(self, points, length: float) -> "ChainSystem":
         """Copy with each PointInertia (``depth`` from the top of a string ``length`` [m] long) added to the mass
-        matrix diagonal, split between the two nodes of its element by linear interpolation (the shape functions
-        of ``observation_weights``): the total inertia and its centre are kept; on a node all of it goes there.
+        matrix diagonal by the core (ds_chain_add_point_inertias), split between the two nodes of its element by
+        linear interpolation (the FE shape functions): the total inertia and its centre are kept; on a node all of it
+        goes there.
         Rayleigh damping stays alpha M + beta K: the added inertia gets its alpha share (``meta['alpha']``)."""
-        dm = np.zeros(self.n_nodes)
+        from .. import core
+
         for i, p in enumerate(points):
             p.validate(length, f"point_inertias[{i}].")
-            dm += float(p.inertia) * self.observation_weights(min(max(length - p.depth, 0.0), self.positions[0]))[0]
-        c = self.c_diag + float(self.meta.get("alpha", 0.0)) * dm
-        return ChainSystem(self.m_diag + dm, self.m_off.copy(), c, self.c_off.copy(), self.k_el.copy(),
+        arrays = {"m_diag": self.m_diag.copy(), "m_off": self.m_off, "c_diag": self.c_diag.copy(), "c_off": self.c_off,
+                  "k_el": self.k_el, "positions": self.positions}
+        ch, arrays = core.chain_struct(self.n_nodes, arrays)
+        depth = np.array([float(p.depth) for p in points] or [0.0])
+        inertia = np.array([float(p.inertia) for p in points] or [1.0])
+        core.call(core.lib.ds_chain_add_point_inertias, C.byref(ch), len(points), core.ptr(depth), core.ptr(inertia),
+                  float(self.meta.get("alpha", 0.0)))
+        return ChainSystem(arrays["m_diag"], self.m_off.copy(), arrays["c_diag"], self.c_off.copy(), self.k_el.copy(),
                            self.positions.copy(), self.name + f"+{len(points)} point inertias",
                            dict(self.meta, point_inertias=[(p.depth, p.inertia) for p in points]))
 

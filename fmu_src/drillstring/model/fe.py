@@ -32,13 +32,6 @@ def section_structs(geometry: StringGeometry):
     return arr
 
 
-def _call(fn, *args):
-    from .. import core
-
-    e = core.ds_error()
-    if fn(*args, ctypes.byref(e)):
-        core.raise_error(e)
-
 
 def fe_mesh(geometry: StringGeometry):
     """Per-element arrays (k_e, m_e, L_e) and node distances above the bit (the core's ds_fe_mesh)."""
@@ -47,7 +40,7 @@ def fe_mesh(geometry: StringGeometry):
     secs = section_structs(geometry)
     n = int(core.lib.ds_fe_n_nodes(secs, len(secs)))
     k, m, le, positions = np.zeros(n - 1), np.zeros(n - 1), np.zeros(n - 1), np.zeros(n)
-    _call(core.lib.ds_fe_mesh, secs, len(secs), core.ptr(k), core.ptr(m), core.ptr(le), core.ptr(positions))
+    core.call(core.lib.ds_fe_mesh, secs, len(secs), core.ptr(k), core.ptr(m), core.ptr(le), core.ptr(positions))
     return k, m, le, positions
 
 
@@ -61,7 +54,7 @@ def fe_system(geometry: StringGeometry, damping=None, mass: str = "consistent") 
     secs = section_structs(geometry)
     n = int(core.lib.ds_fe_n_nodes(secs, len(secs)))
     ch, arrs = core.chain_struct(n)
-    _call(core.lib.ds_fe_assemble, secs, len(secs), core.MASS[mass], alpha, beta, ctypes.byref(ch))
+    core.call(core.lib.ds_fe_assemble, secs, len(secs), core.MASS[mass], alpha, beta, ctypes.byref(ch))
     return ChainSystem(arrs["m_diag"], arrs["m_off"], arrs["c_diag"], arrs["c_off"], arrs["k_el"], arrs["positions"],
                        name=f"FE {n - 1} elements ({mass} mass)",
                        meta={"kind": "fe", "mass": mass, "alpha": alpha, "beta": beta,

@@ -25,13 +25,6 @@ from .geometry import StringGeometry
 from .parameters import check, default
 
 
-def _call(fn, *args):
-    from .. import core
-
-    e = core.ds_error()
-    if fn(*args, C.byref(e)):
-        core.raise_error(e)
-
 
 def _floats(name, values) -> tuple:
     a = np.atleast_1d(np.asarray(values, dtype=float))
@@ -72,7 +65,7 @@ class Survey:
         cap = raw.count(b"\n") + 1
         md, inc, azi = (np.zeros(cap) for _ in range(3))
         n = C.c_int(0)
-        _call(core.lib.ds_well_parse_survey, raw, cap, core.ptr(md), core.ptr(inc), core.ptr(azi), C.byref(n))
+        core.call(core.lib.ds_well_parse_survey, raw, cap, core.ptr(md), core.ptr(inc), core.ptr(azi), C.byref(n))
         k = n.value
         return cls(md[:k], inc[:k], azi[:k])
 
@@ -96,8 +89,8 @@ class Survey:
         pts = np.ascontiguousarray(np.atleast_1d(np.asarray(md, dtype=float)))
         out = {k: np.zeros(max(pts.size, 1)) for k in ("inclination", "azimuth", "tvd", "north", "east")}
         st = [np.ascontiguousarray(getattr(self, k)) for k in ("md", "inclination", "azimuth")]
-        _call(core.lib.ds_well_min_curvature, len(self.md), *map(core.ptr, st), pts.size,
-              core.ptr(pts if pts.size else np.zeros(1)), *(core.ptr(out[k]) for k in out))
+        core.call(core.lib.ds_well_min_curvature, len(self.md), *map(core.ptr, st), pts.size,
+                  core.ptr(pts if pts.size else np.zeros(1)), *(core.ptr(out[k]) for k in out))
         return {k: v[:pts.size] for k, v in out.items()}
 
 
@@ -129,8 +122,8 @@ class Profile:
                                  self.drop_depth, self.drop_rate, self.final_inclination)
         md, inc, azi = (np.zeros(core.PROFILE_STATIONS) for _ in range(3))
         n = C.c_int(0)
-        _call(core.lib.ds_well_profile_stations, C.byref(p), float(md_end), core.ptr(md), core.ptr(inc), core.ptr(azi),
-              C.byref(n))
+        core.call(core.lib.ds_well_profile_stations, C.byref(p), float(md_end), core.ptr(md), core.ptr(inc),
+                  core.ptr(azi), C.byref(n))
         k = n.value
         return Survey(md[:k], inc[:k], azi[:k])
 
@@ -193,7 +186,7 @@ class WellContact:
 
         w, _keep = self.struct()
         tension, normal = np.zeros(self.n_nodes), np.zeros(self.n_nodes - 1)
-        _call(core.lib.ds_well_forces, C.byref(w), self.n_nodes, float(wob), core.ptr(tension), core.ptr(normal))
+        core.call(core.lib.ds_well_forces, C.byref(w), self.n_nodes, float(wob), core.ptr(tension), core.ptr(normal))
         return tension, normal
 
 
@@ -231,8 +224,8 @@ class Well:
         survey = self.survey(geometry.length)
         st = [np.ascontiguousarray(getattr(survey, k)) for k in ("md", "inclination", "azimuth")]
         hole = self.hole.struct()
-        _call(core.lib.ds_well_string, secs, len(secs), core.ptr(cdia), C.byref(hole), len(survey.md), *map(core.ptr, st),
-              *(core.ptr(a) for a in (*nodes.values(), *elements.values())))
+        core.call(core.lib.ds_well_string, secs, len(secs), core.ptr(cdia), C.byref(hole), len(survey.md),
+                  *map(core.ptr, st), *(core.ptr(a) for a in (*nodes.values(), *elements.values())))
         return WellContact(**nodes, **elements)
 
     def forces(self, geometry: StringGeometry, wob: float):
