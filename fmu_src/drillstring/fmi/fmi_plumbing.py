@@ -46,8 +46,9 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 from plumbing_access import Access, _false, _izeros, _nothing, _zeros, guarded  # noqa: E402, F401
 from plumbing_grid import (MAX_STEPS, internal_steps, point_error, point_tolerance,  # noqa: E402, F401
                            start_time_error, stop_error, stop_time_error)
-from plumbing_groups import (bit_friction, check_sensors, declare_inputs, declare_parameters,  # noqa: E402, F401
-                             declare_string_outputs, sensor_depths, string_geometry)
+from plumbing_groups import (bit_friction, check_sensors, declare_gains, declare_inputs,  # noqa: E402, F401
+                             declare_parameters, declare_string_outputs, declare_topdrive_outputs, fe_string,
+                             sensor_depths, string_geometry, topdrive_params)
 from plumbing_lane import IO_INTEGER_OUTPUT, IO_REAL_INPUT, IO_REAL_OUTPUT, Inputs, Lane, loader_stop_time  # noqa: E402
 from plumbing_state import (INIT, INSTANTIATED, STEP, TERMINATED, from_bytes, has_model,  # noqa: E402
                             state_error, to_bytes)
@@ -208,7 +209,7 @@ class CoreSlave(Declarations, Access, _PythonFmuSlave):
 
         model = type(self).__name__
         m = re.match(r"sections\[(\d+)\][^.]*\.(\w+)$", field)
-        if m and model == "DrillString":
+        if m and model != "DrillStringLumped":   # DrillString's section slots (also DrillingSystem's)
             return slot_name(int(m.group(1)) + 1, m.group(2))
         if m and int(m.group(1)) < 2:
             return f"{('pipe', 'collar')[int(m.group(1))]}_{m.group(2)}"

@@ -1,5 +1,6 @@
-"""Build the native (C, no Python) FMUs: DrillString, DrillStringLumped and TopDrive as FMI 2.0 and FMI 3.0
-co-simulation FMUs around the one C core (fmu_src/drillstring/core/).
+"""Build the native (C, no Python) FMUs: DrillString, DrillStringLumped, TopDrive and DrillingSystem (the top drive
+and the string in one stepper) as FMI 2.0 and FMI 3.0 co-simulation FMUs around the one C core
+(fmu_src/drillstring/core/).
 
     python -m drillstring.fmi.native_build [--out build] [--only NAME] [--fmi 2 3] [--form tridiagonal|modal]
 
@@ -38,7 +39,8 @@ from xml.etree import ElementTree as ET
 
 from ..core import C_SOURCES as CORE_C
 from ..core import SOURCES as CORE_SOURCES
-from ..model.parameters import FMU_MODELS as MODELS
+from ..model.parameters import NATIVE_MODELS as MODELS
+from ..model.parameters import calculated_dependencies, parts
 from ..model.parameters import (GRID_TOLERANCE, MAX_NODES, MAX_STEPS_NATIVE, POINT_TOLERANCE, START_SPACING_LIMIT, START_TIME_MAX,
                                 STEP_RELATIVE_TOLERANCE)
 from .build import CHECKOUT, UNITS, default_fmu_dir
@@ -124,7 +126,7 @@ def native_variables(model: str, fmi: int = 2, **build_options) -> dict:
         if v["causality"] == "input" and (v["min"] is None or v["max"] is None):
             raise ValueError(f"{model}.{v['name']}: an input needs a range (declare it in the parameter schema)")
         variables.append(v)
-    if fmi == 3 and model == "DrillString":
+    if fmi == 3 and "DrillString" in parts(model):
         variables = fmi3_structure(variables)
     # the independent variable (FMI 3.0 requires it; FMI 2.0 leaves it implicit): last value reference
     variables.append({"name": "time", "vr": max(v["vr"] + v["count"] for v in variables), "count": 1, "type": "Real",
@@ -142,7 +144,7 @@ ARRAY_DESCRIPTIONS = {"node_speed": "angular speed at every node from the top (r
 
 
 def fmi3_structure(variables: list) -> list:
-    """FMI 3.0 DrillString: the structural parameters n_sections and n_nodes (parameter schema, STRUCTURAL) after
+    """FMI 3.0 DrillString (and DrillingSystem): the structural parameters n_sections and n_nodes (parameter schema, STRUCTURAL) after
     the FMI 2.0 variables, the section arrays sized by n_sections and node_speed (MAX_NODES value slots) sized by
     n_nodes (ARRAY_DIMENSIONS); the value table keeps every array at its maximum size, get/set use the current one."""
     from ..model.parameters import ARRAY_DIMENSIONS, STRUCTURAL
@@ -208,7 +210,7 @@ def field_map(model: str, fmi: int) -> list:
             out.append((f"sections[{slot_index(p)}].{p.field}", element_name(f"section.{p.field}", slot_index(p) + 1, fmi)))
         elif p.group != "fmu" and p.field != p.fmu and not p.group.startswith("sensor["):
             out.append((p.field, p.fmu))
-    if model == "DrillString":
+    if "DrillString" in parts(model):
         out += [(f"sensors[{k}].depth", element_name("sensor.depth", k + 1, fmi)) for k in range(SENSORS)]
     return out
 
@@ -337,12 +339,8 @@ def _common_root(spec, fmi, token, sources):
 
 
 def _depends(spec):
-    """calculatedParameter -> the parameters it depends on (TopDrive's gains in use)."""
-    if spec["model"] != "TopDrive":
-        return {}
-    gains = ["inertia", "motor_inertia", "gear_ratio", "soft_mode", "gains_from_mode", "pipe_impedance",
-             "stick_slip_frequency", "stiff_bandwidth"]
-    return {"kp_used": gains + ["kp"], "ki_used": gains + ["ki"]}
+    """calculatedParameter -> the parameters it depends on (the top drive's gains in use; parameter schema)."""
+    return calculated_dependencies(spec["model"])
 
 
 def model_description_fmi2(spec, token, sources) -> bytes:
@@ -469,6 +467,8 @@ def stage_sources(model: str, fmi: int, header: str, dest: Path) -> list[str]:
         "model.h": NATIVE / "model.h",
         "stepper_model.h": NATIVE / "stepper_model.h",
         "string_model.h": NATIVE / "string_model.h",
+        "fe_string.h": NATIVE / "fe_string.h",
+        "topdrive_model.h": NATIVE / "topdrive_model.h",
         **{name: CORE_DIR / name for name in CORE_SOURCES if name not in CORE_C},
     }
     for h in FMI_HEADERS[fmi]:
@@ -504,7 +504,8 @@ def token_for(spec: dict, source_digest: str) -> str:
 def _source_digest(model: str) -> str:
     h = hashlib.sha256()
     for p in [NATIVE / "ds_cosim.c", NATIVE / "ds_cosim.h", NATIVE / "model.h", NATIVE / "fmi2Functions.c",
-              NATIVE / "fmi3Functions.c", MODELS_DIR / model / "model.c", *(CORE_DIR / n for n in CORE_SOURCES)]:
+              NATIVE / "fmi3Functions.c", *(NATIVE / n for n in ("stepper_model.h", "string_model.h", "fe_string.h",
+                                                                 "topdrive_model.h")), MODELS_DIR / model / "model.c", *(CORE_DIR / n for n in CORE_SOURCES)]:
         h.update(p.read_bytes() if p.exists() else b"")
     return h.hexdigest()
 

@@ -1,7 +1,10 @@
-"""Parameter groups shared by DrillString and DrillStringLumped (FMU variable names -> core objects;
-no physics here)."""
+"""Parameter and output groups the slaves share (DrillString and DrillStringLumped: the string; TopDrive: the top
+drive; DrillingSystem: both): FMU variable names -> core objects, no physics here."""
 
 from __future__ import annotations
+
+from plumbing_vars import RealVar
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Variability
 
 def declare_inputs(slave, model):
     """The model's inputs, from the parameter schema (unit, range, description)."""
@@ -34,7 +37,7 @@ def string_geometry(model, p, elements=None):
     from drillstring.model.geometry import Section, StringGeometry, slot_string
     from drillstring.model.parameters import MAX_NODES, core_values, slot_values
 
-    if model == "DrillString":
+    if model != "DrillStringLumped":   # DrillString's section slots (also DrillingSystem's)
         return slot_string(slot_values(p), MAX_NODES)
     return StringGeometry(tuple(Section(prefix, elements=n, **core_values(model, prefix, p))
                                 for prefix, n in zip(("pipe", "collar"), elements)))
@@ -57,6 +60,58 @@ def check_sensors(stepper, depths):
             stepper.sensor(d)
         except ParameterError as e:
             raise ParameterError(sensor_name(k, "depth"), d, e.reason) from None
+
+
+def fe_string(model, p):
+    """(ChainSystem, BitRockFriction) of DrillString's parameters (also DrillingSystem's): the string of the section
+    slots, its Rayleigh damping (from xi or as given) and mass matrix, the bit friction."""
+    from drillstring.model.damping import Rayleigh
+    from drillstring.model.fe import fe_system
+
+    if p["damping_from_ratio"]:
+        damping = Rayleigh.from_ratio(p["xi"], p["omega_i"], p["omega_j"])
+    else:
+        damping = Rayleigh(p["rayleigh_alpha"], p["rayleigh_beta"])
+    system = fe_system(string_geometry(model, p), damping, mass="lumped" if p["lumped_mass"] else "consistent")
+    return system, bit_friction(model, p)
+
+
+def topdrive_params(model, p):
+    """TopDriveParams of TopDrive's parameters (also DrillingSystem's): kp and ki unused when gains_from_mode."""
+    from drillstring.model.parameters import core_values
+    from drillstring.model.topdrive import TopDriveParams
+
+    kw = core_values(model, "topdrive", p)
+    if core_values(model, "fmu", p)["gains_from_mode"]:  # kp and ki are then not used
+        kw["kp"] = kw["ki"] = None
+    return TopDriveParams(**kw)
+
+
+def declare_topdrive_outputs(slave, speed, speed_text):
+    """The top drive's outputs: its quill speed under the name ``speed``, motor torque and set-point error."""
+    slave.output(speed, "rotary_speed", speed_text, unit="rad/s")
+    slave.output("motor_torque", "motor_torque", "drive torque at the quill (after the lag)", unit="N.m")
+    slave.output("setpoint_error", "setpoint_error",
+                 "speed error set-point minus quill speed seen by the controller at the end of the last step",
+                 unit="rad/s")
+
+
+def declare_gains(slave, model):
+    """The calculated parameters kp_used and ki_used: the gains in use (0 while the parameters are refused)."""
+    from drillstring.model.parameters import CALCULATED
+
+    def getter(key):
+        def get():
+            try:
+                return topdrive_params(model, slave.p).gains()[key]
+            except Exception:
+                return 0.0
+        return get
+
+    for name, (unit, text, _) in CALCULATED.items():
+        var = RealVar(name, causality=Fmi2Causality.calculatedParameter, variability=Fmi2Variability.fixed,
+                      initial=Fmi2Initial.calculated, description=text, unit=unit)
+        slave._register(var, float, getter(name.split("_")[0]), None)
 
 
 def bit_friction(model, p):

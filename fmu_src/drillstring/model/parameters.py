@@ -28,8 +28,14 @@ from ..errors import ParameterError
 PAPER_OMEGA_I = 2.0 * math.pi * 0.19188  # [rad/s] = 1.205618: the paper prints 1.2056; Table 6 follows from 2 pi f_1
 PAPER_OMEGA_J = 44.2                     # [rad/s] the paper's omega_j (about the tenth mode)
 
-FMU_MODELS = ("DrillString", "DrillStringLumped", "TopDrive")   # the FMUs the build makes
+FMU_MODELS = ("DrillString", "DrillStringLumped", "TopDrive")   # the FMUs the build makes (native and pythonfmu)
 STRING_MODELS = FMU_MODELS[:2]
+# the drilling system as one native FMU: the top drive and the FE string in one core stepper (the monolithic
+# truth).  It carries every variable of its parts except the inputs that couple them inside (models_of)
+SYSTEM_MODEL = "DrillingSystem"
+SYSTEM_PARTS = ("DrillString", "TopDrive")
+SYSTEM_INTERNAL = ("input.rotary_speed", "input.load_torque")   # TopDrive.rotary_speed, DrillString.surface_torque
+NATIVE_MODELS = FMU_MODELS + (SYSTEM_MODEL,)   # the native FMUs the build makes
 
 # the physical ranges the FMUs accept for their inputs and step (see Parameter.fmu_range)
 SPEED_MAX = 100.0   # [rad/s] abs(rotary speed) and abs(speed set-point) (955 rpm; rigs turn < 250 rpm)
@@ -383,10 +389,23 @@ def check(name: str, value, label: str | None = None):
     return x
 
 
+def parts(model: str) -> tuple:
+    """The FMUs a model is made of: DrillingSystem's parts, else the model itself."""
+    return SYSTEM_PARTS if model == SYSTEM_MODEL else (model,)
+
+
+def models_of(p: Parameter) -> tuple:
+    """The FMUs that carry a parameter or input: its declared models, and DrillingSystem when one of its parts
+    carries it, except the coupling inputs that become internal (SYSTEM_INTERNAL)."""
+    if p.name not in SYSTEM_INTERNAL and any(m in p.models for m in SYSTEM_PARTS):
+        return p.models + (SYSTEM_MODEL,)
+    return p.models
+
+
 def fmu_parameters(model: str) -> list:
     """The schema parameters an FMU declares, in declaration order (the FMU's value-reference order).
     Names "fmu.*" are FMU-only switches that choose between other parameters (no scenario key)."""
-    return [p for p in SCHEMA if model in p.models and p.fmu]
+    return [p for p in SCHEMA if model in models_of(p) and p.fmu]
 
 
 def _code(p: Parameter, value):
@@ -489,7 +508,7 @@ def core_values(model: str, group: str, values: dict) -> dict:
 
 def fmu_inputs(model: str) -> list:
     """The inputs an FMU declares, in declaration order."""
-    return [p for p in INPUTS if model in p.models]
+    return [p for p in INPUTS if model in models_of(p)]
 
 
 def fmu_kind(p: Parameter) -> type:
@@ -513,7 +532,7 @@ def fmu_start(p: Parameter):
 
 def calculated_dependencies(model: str) -> dict:
     """{calculated FMU variable: [FMU variables it depends on]} (the ModelStructure's dependencies)."""
-    if model != "TopDrive":
+    if "TopDrive" not in parts(model):
         return {}
     return {name: [parameter(d).fmu for d in deps] for name, (_, _, deps) in CALCULATED.items()}
 
@@ -521,7 +540,7 @@ def calculated_dependencies(model: str) -> dict:
 def fmu_name(model: str, group: str, field: str) -> str | None:
     """The FMU variable of a core field (e.g. ('DrillString', 'friction', 'decay') -> 'gamma')."""
     for p in SCHEMA:
-        if model in p.models and p.group == group and p.field == field:
+        if model in models_of(p) and p.group == group and p.field == field:
             return p.fmu
     return None
 

@@ -1,7 +1,9 @@
-/* What the two drill-string models (DrillString, DrillStringLumped) share: the bit friction from their
- * parameters, the inputs rotary_speed and wob, the string outputs (DrillString: the virtual sensors,
- * DS_SENSORS; DrillStringLumped: node_speed).  Included by their model.c after model_variables.h; a model with
- * sensors defines DS_MODEL_EXTRA (its sensor depths) before. */
+/* What the drill-string models (DrillString, DrillStringLumped, DrillingSystem) share: the bit friction from their
+ * parameters, the string outputs (DrillString, DrillingSystem: the virtual sensors, DS_SENSORS; DrillStringLumped:
+ * node_speed) and, for the models whose top speed is the input rotary_speed, the inputs rotary_speed and wob.
+ * Included by their model.c after model_variables.h; a model with sensors defines DS_MODEL_EXTRA (its sensor
+ * depths) before, a model with a top drive (DrillingSystem) defines DS_TOP_DRIVEN and its own model_step and
+ * outputs. */
 #ifndef DS_STRING_MODEL_H
 #define DS_STRING_MODEL_H
 
@@ -16,13 +18,8 @@ static void string_friction(const double *val, ds_friction *fr)
     fr->friction_speed = (int)val[VR_friction_speed];
 }
 
-int model_step(ds_model *m, long n, const double *val, ds_error *e)
-{
-    const double load = 0.0;
-    return ds_stepper_advance(m->st, n, &val[VR_rotary_speed], 1, &val[VR_wob], 1, &load, 1, e);
-}
-
-void model_scalar_outputs(const ds_model *m, double *val)
+/* the string's scalar outputs (and the virtual sensors) after the last step */
+static void string_scalar_outputs(const ds_model *m, double *val)
 {
     const ds_stepper *st = m->st;
     val[VR_bit_speed] = ds_bit_speed(st);
@@ -40,6 +37,18 @@ void model_scalar_outputs(const ds_model *m, double *val)
 #endif
 }
 
+#ifndef DS_TOP_DRIVEN
+int model_step(ds_model *m, long n, const double *val, ds_error *e)
+{
+    const double load = 0.0;
+    return ds_stepper_advance(m->st, n, &val[VR_rotary_speed], 1, &val[VR_wob], 1, &load, 1, e);
+}
+
+void model_scalar_outputs(const ds_model *m, double *val) { string_scalar_outputs(m, val); }
+
+void model_calculated(double *val) { (void)val; }
+#endif
+
 void model_outputs(const ds_model *m, double *val)
 {
     model_scalar_outputs(m, val);
@@ -47,7 +56,5 @@ void model_outputs(const ds_model *m, double *val)
     ds_node_speeds(m->st, &val[VR_node_speed]);
 #endif
 }
-
-void model_calculated(double *val) { (void)val; }
 
 #endif

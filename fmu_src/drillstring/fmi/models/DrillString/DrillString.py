@@ -11,8 +11,7 @@ from pythonfmu import DefaultExperiment
 # pythonfmu's binary finds the slave class by the pattern "class X(Fmi2Slave):"; our shared base
 # CoreSlave is therefore imported under that name.  build_fmu.py renames the module per build.
 from fmi_plumbing import CoreSlave as Fmi2Slave
-from fmi_plumbing import (bit_friction, check_sensors, declare_inputs, declare_parameters, declare_string_outputs,
-                          sensor_depths, string_geometry)
+from fmi_plumbing import check_sensors, declare_inputs, declare_parameters, declare_string_outputs, fe_string, sensor_depths
 
 
 class DrillString(Fmi2Slave):
@@ -32,17 +31,9 @@ class DrillString(Fmi2Slave):
         declare_parameters(self, "DrillString", starts={"rayleigh_alpha": alpha, "rayleigh_beta": beta})
 
     def make_stepper(self, p):
-        from drillstring.model.damping import Rayleigh
-        from drillstring.model.fe import fe_system
         from drillstring.integrate.stepper import Stepper
 
-        geometry = string_geometry("DrillString", p)
-        if p["damping_from_ratio"]:
-            damping = Rayleigh.from_ratio(p["xi"], p["omega_i"], p["omega_j"])
-        else:
-            damping = Rayleigh(p["rayleigh_alpha"], p["rayleigh_beta"])
-        system = fe_system(geometry, damping, mass="lumped" if p["lumped_mass"] else "consistent")
-        stepper = Stepper(system, bit_friction("DrillString", p), h=p["h"])
+        stepper = Stepper(*fe_string("DrillString", p), h=p["h"])
         check_sensors(stepper, sensor_depths(p))
         return stepper
 

@@ -8,7 +8,7 @@ from pythonfmu import DefaultExperiment
 
 # see DrillString.py for why the shared base is imported as Fmi2Slave
 from fmi_plumbing import CoreSlave as Fmi2Slave
-from fmi_plumbing import Fmi2Causality, Fmi2Initial, Fmi2Variability, RealVar, declare_inputs, declare_parameters
+from fmi_plumbing import declare_gains, declare_inputs, declare_parameters, declare_topdrive_outputs, topdrive_params
 
 
 class TopDrive(Fmi2Slave):
@@ -20,47 +20,20 @@ class TopDrive(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        from drillstring.model.parameters import CALCULATED
         from drillstring.model.topdrive import TopDriveParams
 
         d = TopDriveParams()
         declare_inputs(self, "TopDrive")
-        self.output("rotary_speed", "rotary_speed", "quill angular speed; connect to DrillString.rotary_speed",
-                    unit="rad/s")
-        self.output("motor_torque", "motor_torque", "drive torque at the quill (after the lag)", unit="N.m")
-        self.output("setpoint_error", "setpoint_error",
-                    "speed error set-point minus quill speed seen by the controller at the end of the last step",
-                    unit="rad/s")
+        declare_topdrive_outputs(self, "rotary_speed", "quill angular speed; connect to DrillString.rotary_speed")
         kp, ki = d.stiff_gains()
         declare_parameters(self, "TopDrive", starts={"kp": kp, "ki": ki, "pipe_impedance": d.pipe_impedance})
-        for name, (unit, text, _) in CALCULATED.items():
-            var = RealVar(name, causality=Fmi2Causality.calculatedParameter, variability=Fmi2Variability.fixed,
-                          initial=Fmi2Initial.calculated, description=text, unit=unit)
-            self._register(var, float, self._gain_getter(name.split("_")[0]), None)
-
-    def _params(self, p):
-        from drillstring.model.topdrive import TopDriveParams
-
-        from drillstring.model.parameters import core_values
-
-        kw = core_values("TopDrive", "topdrive", p)
-        if core_values("TopDrive", "fmu", p)["gains_from_mode"]:  # kp and ki are then not used
-            kw["kp"] = kw["ki"] = None
-        return TopDriveParams(**kw)
-
-    def _gain_getter(self, key):
-        def get():
-            try:
-                return self._params(self.p).gains()[key]
-            except Exception:
-                return 0.0
-        return get
+        declare_gains(self, "TopDrive")
 
     def make_stepper(self, p):
         from drillstring.integrate.stepper import Stepper
         from drillstring.model.topdrive import topdrive_system
 
-        params = self._params(p)
+        params = topdrive_params("TopDrive", p)
         return Stepper(topdrive_system(params), None, h=p["h"], topdrive=params)
 
     def advance(self, stepper, n, u):
