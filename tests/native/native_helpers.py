@@ -10,7 +10,18 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 SLAVES = ROOT / "fmu_src" / "drillstring" / "fmi"   # the pythonfmu slave scripts
-MODELS = ("DrillString", "DrillStringLumped", "TopDrive")
+MODELS = ("DrillString", "DrillStringLumped", "TopDrive", "DrillingSystem")
+FE_MODELS = ("DrillString", "DrillingSystem")   # the models with DrillString's section slots, sensors and mesh
+N_FREE = {"DrillString": 96, "DrillStringLumped": 4, "TopDrive": 1, "DrillingSystem": 97}   # free DOFs (default mesh)
+# the inputs the tests drive each model with: the Fig. 6 case (7.33 rad/s, 40 kN); TopDrive a loaded speed step
+DRIVE = {"TopDrive": {"speed_setpoint": 5.0, "load_torque": 8e3},
+         "DrillingSystem": {"speed_setpoint": 7.33, "wob": 40e3}}
+STRING_DRIVE = {"rotary_speed": 7.33, "wob": 40e3}
+
+
+def drive_inputs(model: str) -> dict:
+    """The inputs of the tests' standard run of ``model``."""
+    return DRIVE.get(model, STRING_DRIVE)
 
 
 def load_native_build():

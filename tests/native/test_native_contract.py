@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from native_helpers import MODELS, ROOT, SLAVES  # noqa: F401
+from native_helpers import FE_MODELS, MODELS, ROOT, SLAVES  # noqa: F401
 
 
 def pythonfmu_variables(model):
@@ -51,7 +51,7 @@ def test_native_contract_equals_the_pythonfmu_fmu(native_fmus, model):
     n_nodes = sum(1 for n in ref if n.startswith("node_speed["))
     if n_nodes:   # DrillStringLumped: a fixed array
         assert three["node_speed"].find("Dimension").get("start") == str(n_nodes)
-    if model == "DrillString":   # FMI 2.0 has no node speeds (its outputs do not depend on the mesh); 3.0 sizes them
+    if model in FE_MODELS:   # FMI 2.0 has no node speeds (its outputs do not depend on the mesh); 3.0 sizes them
         assert not any(n.startswith("node_speed") for n in two)
         sizes = {n: three[n].get("valueReference") for n in ("n_sections", "n_nodes")}
         assert three["node_speed"].find("Dimension").get("valueReference") == sizes["n_nodes"]

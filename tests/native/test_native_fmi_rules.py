@@ -15,12 +15,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from native_helpers import MODELS, Native
+from native_helpers import FE_MODELS, MODELS, N_FREE, Native, drive_inputs
 
 ERROR = 3
 H = 5e-4   # the default internal step
 FNV0, FNVP = 14695981039346656037, 1099511628211
-N_FREE = {"DrillString": 96, "DrillStringLumped": 4, "TopDrive": 1}
 # serialized state (ds_cosim.c): header fields, the value table and the core state [u, v, scalars]
 T0, N, HOST_NEXT, ZERO, VAL = 48, 56, 64, 44, 72
 I_N, I_MODE, I_DDAMP, I_DFRIC = 0, 4, 7, 8   # scalar indices of the core (dscore.h)
@@ -40,8 +39,7 @@ def resum(b: bytearray) -> bytes:
 
 def started(open_fmu, model, fmi, **kw):
     f = open_fmu(model, fmi).init(**kw)
-    f.set(**({"speed_setpoint": 5.0, "load_torque": 8e3} if model == "TopDrive" else {"rotary_speed": 7.33,
-                                                                                       "wob": 40e3}))
+    f.set(**drive_inputs(model))
     return f
 
 
@@ -287,9 +285,9 @@ def crafted(f, model, good: bytes):
         cases += [("bit_mode 7", patch(VAL + 8 * vr["bit_mode"], "<d", 7.0), "bit_mode = 7: outside its range [-1, 1]"),
                   ("friction_speed 0.5", patch(VAL + 8 * vr["friction_speed"], "<d", 0.5),
                    "friction_speed = 0.5: an Integer must be a whole number")]
-    else:
+    if "soft_mode" in vr:   # TopDrive and DrillingSystem
         cases += [("soft_mode 2", patch(VAL + 8 * vr["soft_mode"], "<d", 2.0), "soft_mode = 2: a Boolean")]
-    if model == "DrillString":   # the mesh: an element count beyond its range, a section count past the slots
+    if model in FE_MODELS:   # the mesh: an element count beyond its range, a section count past the slots
         el = "section[2].elements" if f.fmi == 2 else "section.elements"
         label = "section[2].elements" if f.fmi == 2 else "section.elements[2]"
         cases.append(("elements 2001", patch(VAL + 8 * (vr[el] + 1 - (f.fmi == 2)), "<d", 2001.0),

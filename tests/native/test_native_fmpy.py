@@ -8,10 +8,8 @@ import threading
 import numpy as np
 import pytest
 
-from native_helpers import MODELS, Native
+from native_helpers import MODELS, Native, drive_inputs
 
-START = {"TopDrive": {"speed_setpoint": 5.0, "load_torque": 8e3}}
-STRING = {"rotary_speed": 7.33, "wob": 40e3}
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -19,7 +17,7 @@ def test_native_simulate_fmu(native_fmus, model):
     from fmpy import simulate_fmu
 
     runs = [simulate_fmu(str(native_fmus[(model, v)]), stop_time=3.0, output_interval=0.01,
-                         start_values=START.get(model, STRING)) for v in (2, 3)]
+                         start_values=drive_inputs(model)) for v in (2, 3)]
     a, b = runs
     assert len(a) == 301 and a["time"][-1] == 3.0
     for name in a.dtype.names:

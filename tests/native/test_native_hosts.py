@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from drillstring.core import C_SOURCES
-from native_helpers import MODELS, ROOT
+from native_helpers import FE_MODELS, MODELS, ROOT, drive_inputs
 
 HOST_C = ROOT / "tests" / "c_host" / "native_host.c"
 MINGW = "x86_64-w64-mingw32-gcc"
@@ -43,19 +43,20 @@ def vrs(d: Path, fmi: int) -> dict:
 
 def case_args(model: str, v: dict, fmi: int, n_nodes=97):
     """(stop, step, set args, output args) of the Fig. 6 case (TopDrive: a loaded speed step)."""
+    sets = [f"r:{v[name]}={value!r}" for name, value in drive_inputs(model).items()]
     if model == "TopDrive":
-        sets = [f"r:{v['speed_setpoint']}=5", f"r:{v['load_torque']}=8000"]
         outs = [f"o:{v['rotary_speed']}", f"o:{v['motor_torque']}", f"o:{v['setpoint_error']}"]
         return 20.0, 0.01, sets, outs
-    sets = [f"r:{v['rotary_speed']}=7.33", f"r:{v['wob']}=40000"]
-    n = n_nodes if model == "DrillString" else 5
-    if model == "DrillString" and fmi == 2:   # no node speeds in FMI 2.0: the 16 virtual sensors' speeds
+    n = n_nodes if model in FE_MODELS else 5
+    if model in FE_MODELS and fmi == 2:   # no node speeds in FMI 2.0: the 16 virtual sensors' speeds
         n, node = 16, v["sensor[1].speed"]
     else:
         node = v["node_speed"] if fmi == 3 else v["node_speed[1]"]
     outs = [f"o:{v[k]}" for k in ("bit_speed", "bit_torque", "surface_torque", "twist", "energy_dissipated")]
+    if model == "DrillingSystem":
+        outs += [f"o:{v['quill_speed']}", f"o:{v['motor_torque']}"]
     outs.append(f"o:{node}:{n}" if fmi == 3 else f"o:{node}:{n}")
-    return 110.0, (0.01 if model == "DrillString" else 0.0125), sets, outs
+    return 110.0, (0.01 if model in FE_MODELS else 0.0125), sets, outs
 
 
 def run_host(cmd, env=None, timeout=600):
@@ -88,8 +89,7 @@ def test_native_runs_in_a_c_host_without_python(unzipped, c_host, fmi, model, op
     got = finals(out)
     # the same FMU through fmpy in this (Python) process gives the same numbers
     f = open_fmu(model, fmi).init()
-    f.set(**({"speed_setpoint": 5.0, "load_torque": 8000.0} if model == "TopDrive" else
-             {"rotary_speed": 7.33, "wob": 40000.0}))
+    f.set(**drive_inputs(model))
     for _ in range(int(round(stop / step))):
         f.step(step)
     name_of = {vr: n for n, vr in v.items()}

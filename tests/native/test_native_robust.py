@@ -11,7 +11,7 @@ import struct
 import numpy as np
 import pytest
 
-from native_helpers import MODELS, Native
+from native_helpers import MODELS, N_FREE, Native, drive_inputs
 
 ERROR = 3  # fmi2Error == fmi3Error
 FNV0, FNVP = 14695981039346656037, 1099511628211
@@ -26,10 +26,7 @@ def fnv1a(data: bytes) -> int:
 
 def started(open_fmu, model, fmi, **params):
     f = open_fmu(model, fmi).init(**params)
-    if model == "TopDrive":
-        f.set(speed_setpoint=5.0, load_torque=8e3)
-    else:
-        f.set(rotary_speed=7.33, wob=40e3)
+    f.set(**drive_inputs(model))
     return f
 
 
@@ -235,6 +232,9 @@ HOSTILE_PARAMS = {
                           ("collar_density", 7000.0), ("c_hat", 1e308)],
     "TopDrive": [("inertia", 5e-324), ("lag", 1.7e308), ("h", 5e-324), ("gear_ratio", 1e300), ("h", 1e300),
                  ("torque_limit", 0.0), ("inertia", 0.0)],
+    "DrillingSystem": [("h", 1e300), ("h", 5e-324), ("section[2].outer_diameter", 1e300), ("section[1].density", 1e308),
+                       ("xi", 0.0), ("mu_kinetic", 0.9), ("friction_speed", 2), ("inertia", 5e-324), ("lag", 1.7e308),
+                       ("gear_ratio", 1e300), ("torque_limit", 0.0), ("pipe_impedance", 0.0)],
 }
 
 
@@ -259,8 +259,7 @@ def test_native_hostile_parameters(open_fmu, fmi, model):
             assert f"= {value!r}"[:8] in msg or (name if fmi == 2 else f.name3(name)) in msg, (name, msg)
             assert any(v.name in msg for v in f.md.modelVariables if v.causality == "parameter"), msg
             continue
-        f.set(**({"speed_setpoint": 5.0, "load_torque": 8e3} if model == "TopDrive" else
-                 {"rotary_speed": 7.33, "wob": 40e3}))
+        f.set(**drive_inputs(model))
         for _ in range(20):
             before = snapshot(f)
             dt = 0.01 if name != "h" or value < 1 else value
@@ -382,7 +381,7 @@ def test_native_rejected_states_are_atomic(open_fmu, fmi, model):
     b = bytearray(good)
     struct.pack_into("<d", b, core0, math.nan)
     corrupt.append(("NaN body", resum(b), "must be finite"))
-    n_free = {"DrillString": 96, "DrillStringLumped": 4, "TopDrive": 1}[model]
+    n_free = N_FREE[model]
     b = bytearray(good)
     struct.pack_into("<d", b, core0 + 8 * (2 * n_free + 4), 0.5)   # state [u, v, scalars]: bit_mode = 0.5
     corrupt.append(("bit_mode", resum(b), "bit_mode" if model != "TopDrive" else "bit_mode"))

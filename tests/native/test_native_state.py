@@ -12,6 +12,8 @@ from native_helpers import MODELS
 def drive(f, model, k):
     if model == "TopDrive":
         f.set(speed_setpoint=5.0, load_torque=8e3 + 3e3 * np.sin(0.05 * k))
+    elif model == "DrillingSystem":
+        f.set(speed_setpoint=6.0, wob=35e3 + 8e3 * np.sin(0.05 * k))
     else:
         f.set(rotary_speed=6.0, wob=35e3 + 8e3 * np.sin(0.05 * k))
 
