@@ -142,8 +142,9 @@ def test_native_topdrive_equals_python_stepper(open_fmu, fmi, case):
     assert f.log == []
     assert_same(a, b)
     # the calculated gains equal the Python FMU's
-    gain = advance.slave._gain_getter
-    assert f.get("kp_used") == gain("kp")() and f.get("ki_used") == gain("ki")()
+    gains = advance.slave.vars
+    kp, ki = (next(v.getter() for v in gains.values() if v.name == name) for name in ("kp_used", "ki_used"))
+    assert f.get("kp_used") == kp and f.get("ki_used") == ki and kp > 0 and ki > 0
 
 
 @pytest.fixture(scope="module")

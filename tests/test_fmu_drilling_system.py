@@ -1,0 +1,241 @@
+"""The DrillingSystem FMU (native, FMI 2.0 and 3.0): the top drive and the finite-element string in one core stepper.
+
+It is the monolithic truth of the TopDrive + DrillString co-simulation: on the Fig. 6 case (the SSP's parameter sets
+fig6_stiff and fig6_soft, 110 s) its outputs equal ``run_monolithic`` to 1e-12 of each output's peak, through fmpy
+and through the C host (tests/c_host/native_host.c, no Python in the process); a set-point ramp with a WOB profile
+equals the same core stepper step for step; bad values are refused naming the variable; an FMU state round-trips;
+its variables are DrillString's and TopDrive's from the parameter schema, without the coupling inputs.
+The native test suite (tests/native/) runs it with the other native FMUs (contract, FMI rules, robustness, states,
+hosts, the win64 DLLs under wine), and the fuzzer (tests/fuzz/) finds it in the build."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "native"))
+from native_helpers import Native  # noqa: E402
+
+from drillstring.cosim.master import run_monolithic  # noqa: E402
+from drillstring.model import parameters as P  # noqa: E402
+from drillstring.model.profiles import Ramp, constant  # noqa: E402
+from drillstring.studies import system  # noqa: E402
+
+MODEL = "DrillingSystem"
+TOL = 1e-12   # relative to each output's peak over the run
+ERROR = 3
+T_END = 110.0
+DT = 0.01     # communication step; the sets' internal step h is 0.5 ms
+# the FMU's outputs and the monolithic run's channels (the SSP's system outputs, cosim/ssp.py)
+OUTPUTS = {"bit_speed": "bit_speed", "bit_torque": "bit_torque", "surface_torque": "surface_torque",
+           "quill_speed": "rotary_speed", "motor_torque": "motor_torque"}
+BIN = {2: "linux64", 3: "x86_64-linux"}
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """{fmi: unzipped DrillingSystem FMU}."""
+    from drillstring.fmi import native_build
+
+    out = tmp_path_factory.mktemp("drilling_system")
+    paths = native_build.build(out, only=[MODEL], quiet=True)
+    dirs = {}
+    for p in paths:
+        fmi = int(p.parent.name[-1])
+        dirs[fmi] = out / f"unzipped{fmi}"
+        with zipfile.ZipFile(p) as z:
+            z.extractall(dirs[fmi])
+    return dirs
+
+
+def fig6(set_name, fmi=2):
+    """(case, {FMU variable: value}) of an SSP parameter set: its TopDrive and DrillString values and system inputs,
+    for one FMU (FMI 3.0: the section arrays have n_sections = 2 entries, the unused slots are not there)."""
+    case = system.case_of(set_name)
+    values = {k.split(".", 1)[-1]: v for k, v in system.parameter_values(case).items()}
+    if fmi == 3:
+        values = {k: v for k, v in values.items() if not k.startswith("section[") or int(k[8]) <= 2}
+    return case, values
+
+
+def truth_of(case, speed=None, wob=None, t_end=T_END):
+    speed = constant(case.rotary_speed_value) if speed is None else speed
+    wob = constant(case.wob_value) if wob is None else wob
+    return run_monolithic(case.system(), case.friction, case.topdrive, speed, wob, t_end, h=case.internal_step,
+                          sample_rate=1.0 / DT).data
+
+
+def assert_same(got: dict, truth, tol=TOL):
+    for name, channel in OUTPUTS.items():
+        x, y = np.asarray(got[name]), truth[channel]
+        assert x.shape == y.shape, name
+        peak = np.abs(y).max()
+        err = np.abs(x - y).max() / peak
+        print(f"{name}: max difference {err:.3g} of the peak {peak:.6g}")
+        assert err <= tol, (name, err)
+
+
+def run(f, steps, inputs_at=None):
+    """The outputs at t0 and after each of ``steps`` steps of DT; ``inputs_at(k)``: the inputs of step k."""
+    rows = {name: [f.get(name)] for name in OUTPUTS}
+    for k in range(steps):
+        if inputs_at:
+            f.set(**inputs_at(k))
+        f.step(DT)
+        for name in OUTPUTS:
+            rows[name].append(f.get(name))
+    return rows
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+@pytest.mark.parametrize("set_name", ("fig6_stiff", "fig6_soft"))
+def test_fig6_equals_run_monolithic_in_fmpy(fmus, fmi, set_name):
+    case, values = fig6(set_name, fmi)
+    truth = truth_of(case)
+    f = Native(fmus[fmi], fmi).init(**values)
+    got = run(f, int(round(T_END / DT)))
+    assert f.log == []
+    assert_same(got, truth)
+    assert np.ptp(truth["bit_speed"]) > 1.0   # the bit moves: a real comparison
+    if set_name == "fig6_stiff":   # the stiff top drive sticks and slips on this case
+        assert (truth["bit_mode"] == 0).any() and (truth["bit_mode"] == 1).any()
+    f.free()
+
+
+def test_setpoint_ramp_and_wob_profile_equal_the_core_stepper_step_by_step(fmus):
+    """Inputs that change every internal step (the communication step h): the FMU holds each over its step as the
+    monolithic run's profile gives it at the step's end."""
+    case, values = fig6("fig6_stiff")
+    h = case.internal_step
+    speed = Ramp(case.rotary_speed_value, 5.0)
+    wob = lambda t: 40e3 + 15e3 * np.sin(2 * np.pi * 0.8 * t)  # noqa: E731
+    t_end = 20.0
+    truth = run_monolithic(case.system(), case.friction, case.topdrive, speed, wob, t_end, h=h,
+                           sample_rate=1.0 / h).data
+    f = Native(fmus[2], 2).init(**values)
+    got = {name: [f.get(name)] for name in OUTPUTS}
+    for k in range(int(round(t_end / h))):
+        t = (k + 1) * h
+        f.set(speed_setpoint=speed(t), wob=wob(t))
+        f.step(h)
+        for name in OUTPUTS:
+            got[name].append(f.get(name))
+    assert_same(got, truth)
+
+
+def start(f, name):
+    """A variable's start value as a float (FMI 2.0 slot names in both versions)."""
+    n = name if name in f.var else f.name3(name)
+    if n not in f.var:   # an FMI 3.0 array element
+        array, k = n[:-1].split("[")
+        return float(str(f.var[array].start).split()[int(k) - 1])
+    text = str(f.var[n].start).lower()
+    return float(text == "true") if text in ("true", "false") else float(text)
+
+
+def c_host(tmp_path):
+    exe = tmp_path / "native_host"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", str(ROOT / "tests" / "c_host" / "native_host.c"), "-o",
+                    str(exe), "-ldl"], check=True)
+    return exe
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+@pytest.mark.parametrize("set_name", ("fig6_stiff", "fig6_soft"))
+def test_fig6_equals_run_monolithic_in_the_c_host(fmus, tmp_path, fmi, set_name):
+    case, values = fig6(set_name, fmi)
+    d = fmus[fmi]
+    f = Native(d, fmi, instantiate=False)
+    kind = {"Real": "r", "Float64": "r", "Integer": "i", "Int32": "i", "Boolean": "b"}
+    # the set's values that differ from the FMU's defaults, but the sensors' depths (no output of this test)
+    changed = {n: v for n, v in values.items() if not n.startswith("sensor[") and float(v) != start(f, n)}
+    assert set(changed) == {"speed_setpoint", "wob", "friction_speed"} | ({"soft_mode"} if "soft" in set_name else set())
+    sets = [f"{kind[f.var[n].type]}:{f.vr[n]}={float(v)!r}" for n, v in changed.items()]
+    outs = [f"o:{f.vr[name]}" for name in OUTPUTS]
+    token = f.md.guid
+    lib = d / "binaries" / BIN[fmi] / f"{MODEL}.so"
+    r = subprocess.run(["env", "-i", str(c_host(tmp_path)), str(fmi), str(lib), token, repr(T_END), repr(DT),
+                        *sets, *outs, "--series"], capture_output=True, text=True, timeout=600, env={})
+    assert r.returncode == 0, (r.stdout[-2000:], r.stderr[-2000:])
+    rows = np.array([list(map(float, line.split())) for line in r.stdout.splitlines() if line[:1].isdigit()])
+    truth = truth_of(case)
+    assert rows.shape == (int(round(T_END / DT)), 1 + len(OUTPUTS))
+    got = {name: rows[:, 1 + i] for i, name in enumerate(OUTPUTS)}
+    assert_same(got, truth[1:])
+
+
+def test_the_documented_fmpy_one_liner_runs_the_fig6_case(fmus):
+    """docs/native_fmus.md: simulate_fmu with the set-point, the WOB and friction_speed = 1 (slip_rate) is the
+    Fig. 6 case with the stiff top drive (every other parameter at its default)."""
+    from fmpy import simulate_fmu
+
+    text = (ROOT / "docs" / "native_fmus.md").read_text()
+    line = next(ln for ln in text.splitlines() if "simulate_fmu('build/fmi2/DrillingSystem.fmu'" in ln)
+    code = line.strip().removeprefix('python -c "').split('"')[0]
+    namespace = {}
+    exec(code.replace("build/fmi2/DrillingSystem.fmu", str(fmus[2])), namespace)
+    r = namespace["r"]
+    truth = truth_of(fig6("fig6_stiff")[0])
+    assert_same({name: r[name] for name in OUTPUTS}, truth)
+
+
+def test_variables_are_drillstring_and_topdrive_without_the_coupling_inputs(fmus):
+    f = Native(fmus[2], 2, instantiate=False)
+    by = {c: {v.name for v in f.md.modelVariables if v.causality == c} for c in ("input", "parameter", "output")}
+    assert by["input"] == {"speed_setpoint", "wob"}
+    parts = {p.fmu for m in ("DrillString", "TopDrive") for p in P.fmu_parameters(m)}
+    assert by["parameter"] == parts and {"section[8].elements", "soft_mode", "kp", "h"} <= by["parameter"]
+    assert set(OUTPUTS) | {"setpoint_error", "sensor[16].torque"} <= by["output"]
+    assert "rotary_speed" not in by["output"] | by["input"] and "load_torque" not in by["input"]
+    units = {v.name: v.unit for v in f.md.modelVariables}
+    assert [units[n] for n in OUTPUTS] == ["rad/s", "N.m", "N.m", "rad/s", "N.m"]
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+@pytest.mark.parametrize("name,value,text", [
+    ("inertia", 0.0, "inertia = 0"), ("torque_limit", -1.0, "torque_limit = -1"), ("xi", 1.5, "xi = 1.5"),
+    ("section[2].outer_diameter", 0.05, "section[2].inner_diameter = 0.0762: must be smaller than outer_diameter"),
+    ("mu_kinetic", 0.9, "mu_kinetic = 0.9: must not exceed mu_static"), ("speed_setpoint", 101.0, "speed_setpoint = 101"),
+    ("wob", -1.0, "wob = -1"), ("h", 0.5, "h = 0.5")])
+def test_bad_values_are_refused_naming_the_variable(fmus, fmi, name, value, text):
+    """At the set (outside the declared range) or at exitInitializationMode (the core's checks: d < D, mu_c <=
+    mu_s), with the variable (FMI 3.0: the array element) and the value."""
+    f = Native(fmus[fmi], fmi)
+    if fmi == 2:
+        f.slave.setupExperiment(startTime=0.0)
+        f.slave.enterInitializationMode()
+    else:
+        f.slave.enterInitializationMode(startTime=0.0)
+    if f.call(f.set, **{name: value}) != ERROR:
+        assert f.call(f.slave.exitInitializationMode) == ERROR
+    msg = f.last_error()
+    label = text.split(" = ")[0]
+    assert text.replace(label, label if fmi == 2 else f.name3(label)) in msg, msg
+    f.free()
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_state_round_trip_restores_the_run_bit_for_bit(fmus, fmi):
+    case, values = fig6("fig6_stiff", fmi)
+    f = Native(fmus[fmi], fmi).init(**values)
+    run(f, 500)
+    s = f.slave.getFMUState()
+    blob = bytes(f.slave.serializeFMUState(s))
+    t = f.t
+    later = run(f, 300, lambda k: {"wob": 40e3 + 100.0 * k})
+    f.slave.setFMUState(s)
+    f.t = t
+    assert run(f, 300, lambda k: {"wob": 40e3 + 100.0 * k}) == later
+    g = Native(fmus[fmi], fmi, name="fresh").init(**values)
+    g.slave.setFMUState(g.slave.deserializeFMUState(blob))
+    g.t = t
+    assert run(g, 300, lambda k: {"wob": 40e3 + 100.0 * k}) == later
+    f.slave.freeFMUState(s)
+    f.free()
+    g.free()
