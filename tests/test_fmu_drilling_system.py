@@ -239,3 +239,17 @@ def test_state_round_trip_restores_the_run_bit_for_bit(fmus, fmi):
     f.slave.freeFMUState(s)
     f.free()
     g.free()
+
+
+def test_every_variable_is_documented_with_its_unit(fmus):
+    """docs/fmu.md, "DrillingSystem.fmu": a row per variable (per array of sensors) with the FMU's unit."""
+    section = (ROOT / "docs" / "fmu.md").read_text().split("### DrillingSystem.fmu", 1)[1]
+    rows = {line.split("|")[1].strip().strip("`"): line.split("|")[3].strip()
+            for line in section.splitlines() if line.startswith("| `")}
+    f = Native(fmus[2], 2, instantiate=False)
+    for v in f.md.modelVariables:
+        name = v.name.split("[")[0] + "[1]" + v.name.split("]")[1] if v.name.startswith("sensor[") and \
+            not v.name.endswith(".depth") else v.name
+        key = next((k for k in rows if k == name or k.startswith(name + "`")), None)
+        assert key, f"{v.name} missing from docs/fmu.md"
+        assert rows[key] == (v.unit or "-"), v.name

@@ -6,7 +6,8 @@
 
 1. the pythonfmu FMUs (DrillString, DrillStringLumped, TopDrive) into build/fmus/: :mod:`drillstring.fmi.build`;
 2. the native FMUs (C, FMI 2.0 and 3.0, Linux and Windows binaries plus sources) into build/fmi2/ and
-   build/fmi3/ (beside the folder of 1): :mod:`drillstring.fmi.native_build`;
+   build/fmi3/ (beside the folder of 1): the same three and DrillingSystem (the top drive and the string in one
+   FMU, native only): :mod:`drillstring.fmi.native_build`;
 3. ``build/DrillingSystem.ssp`` (TopDrive + DrillString, the native FMI 2.0 FMUs when built, with the
    parameter sets, :mod:`drillstring.studies.system`) and its ``osp`` form ``build/DrillingSystem_osp.ssp``
    (for libcosim and Ecos), for the default mesh of 64 + 32 elements.
@@ -20,6 +21,7 @@ from pathlib import Path
 
 from .fmi import build as fmu_build
 from .fmi.build import MODELS, check, default_fmu_dir, native_dir
+from .model.parameters import NATIVE_MODELS
 from .cosim.ssp import osp_path
 from .studies import system
 
@@ -29,7 +31,8 @@ def build(out=None, only=None, ssp: bool = True, native: bool = True) -> list:
     (:func:`drillstring.fmi.build.native_dir`) and, when TopDrive and DrillString are there, the SSP in both
     forms; returns the paths written.  The string and its mesh are FMU parameters (no build option)."""
     out = Path(out) if out else default_fmu_dir()
-    paths = fmu_build.build(out, only)
+    python_only = [m for m in only if m in MODELS] if only else None   # DrillingSystem: native only
+    paths = fmu_build.build(out, python_only) if python_only is None or python_only else []
     if native:
         from .fmi import native_build
 
@@ -43,7 +46,7 @@ def build(out=None, only=None, ssp: bool = True, native: bool = True) -> list:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="build_fmu.py", description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=None, help=f"output folder (default {default_fmu_dir()})")
-    ap.add_argument("--only", nargs="+", choices=MODELS, help="build only these FMUs")
+    ap.add_argument("--only", nargs="+", choices=NATIVE_MODELS, help="build only these FMUs")
     ap.add_argument("--check", action="store_true", help="validate the built FMUs with fmpy")
     ap.add_argument("--no-native", action="store_true", help="skip the native FMUs (build/fmi2, build/fmi3)")
     ap.add_argument("--no-ssp", action="store_true", help="do not write DrillingSystem.ssp")
