@@ -176,13 +176,13 @@ def test_default_campaign_finds_nothing(every_fmu):
     """>= 1,000 random runs and every rule case over every FMU the build makes, pythonfmu and native, FMI 2.0 and
     3.0, and the win64 DLLs under wine (printed as the tables the benchmark writes)."""
     fmus = fuzz.discover(every_fmu)
-    assert len(fmus) == 9, fmus
+    assert len(fmus) == 11, fmus   # 3 pythonfmu, 4 native (DrillingSystem native only) x FMI 2.0 and 3.0
     results = fuzz.campaign(fmus, runs=1080, seed=7, jobs=2, batch_size=60, memory_cycles=0, clock_steps=2000,
                             wine=fuzz_wine.available())
     print("\n" + fuzz.table(results) + "\n\n" + fuzz.rules_table(results))
     if not fuzz_wine.available():
         print(f"SKIPPED: {fuzz_wine.MINGW} or wine missing: the win64 DLLs are not fuzzed (CI installs both)")
-    assert len(results) == (15 if fuzz_wine.available() else 9)
+    assert len(results) == (19 if fuzz_wine.available() else 11)   # + the 8 win64 DLLs under wine
     assert sum(r["runs"] for r in results.values()) >= 1000
     for name, r in results.items():
         missing = [k for k in ALWAYS if not r["checks"].get(k)]

@@ -1,6 +1,6 @@
 """The native FMUs (FMI 2.0 and 3.0) give the Python stepper's trajectories to 1e-12 (relative to each
 output's peak over the run), on the Fig. 6 case, a WOB profile that changes while the bit slips, the damping and
-friction variants, the lumped model and the top drive.
+friction variants, the lumped model, the top drive and the drilling system (top drive and string in one stepper).
 
 The reference is the pythonfmu slave's own path (``make_stepper`` on the same parameter dict, then
 ``advance``), i.e. the Python FMU's behaviour without pythonfmu around it."""
@@ -52,7 +52,7 @@ def run_pair(f, st, advance, schedule, outputs, h=5e-4):
         advance(int(round(dt / h)), u)
         for k in outputs:
             a[k].append(f.get(k))
-            b[k].append(getattr(st, {"energy_dissipated": "dissipated"}.get(k, k)))
+            b[k].append(getattr(st, {"energy_dissipated": "dissipated", "quill_speed": "rotary_speed"}.get(k, k)))
         if "bit_speed" in outputs and f.has_node_speeds():
             nodes_a.append(f.node_speeds())
             nodes_b.append(st.node_speeds)
@@ -145,6 +145,22 @@ def test_native_topdrive_equals_python_stepper(open_fmu, fmi, case):
     gains = advance.slave.vars
     kp, ki = (next(v.getter() for v in gains.values() if v.name == name) for name in ("kp_used", "ki_used"))
     assert f.get("kp_used") == kp and f.get("ki_used") == ki and kp > 0 and ki > 0
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_native_drilling_system_equals_python_stepper(open_fmu, fmi):
+    """The top drive and the string in one stepper (the slave's make_stepper: the Stepper run_monolithic uses), a
+    set-point ramp and a WOB that changes while the bit slips, slip-rate friction, communication steps of 5 to 20 ms."""
+    params = {"friction_speed": 1, "lag": 0.02}
+    st, advance = python_reference("DrillingSystem", params)
+    f = open_fmu("DrillingSystem", fmi).init(**params)
+    sched = [(dt, {"speed_setpoint": min(1.0, k / 500) * 7.33, "wob": u["wob"] + 10e3})
+             for k, (dt, u) in enumerate(wob_while_slipping())]
+    a, b = run_pair(f, st, advance, sched, STRING_OUT + ("bit_mode", "quill_speed", "motor_torque", "setpoint_error"))
+    assert f.log == []
+    assert_same(a, b)
+    modes = np.array(a["bit_mode"])
+    assert (modes == 0).any() and (modes == 1).any(), "the case must include stick and slip"
 
 
 @pytest.fixture(scope="module")
