@@ -2,7 +2,8 @@
 
 It is the monolithic truth of the TopDrive + DrillString co-simulation: on the Fig. 6 case (the SSP's parameter sets
 fig6_stiff and fig6_soft, 110 s) its outputs equal ``run_monolithic`` to 1e-12 of each output's peak, through fmpy
-and through the C host (tests/c_host/native_host.c, no Python in the process); a set-point ramp with a WOB profile
+through the C host (tests/c_host/native_host.c, no Python in the process) and through libcosim; a set-point ramp
+with a WOB profile
 equals the same core stepper step for step; bad values are refused naming the variable; an FMU state round-trips;
 its variables are DrillString's and TopDrive's from the parameter schema, without the coupling inputs.
 The native test suite (tests/native/) runs it with the other native FMUs (contract, FMI rules, robustness, states,
@@ -40,7 +41,7 @@ BIN = {2: "linux64", 3: "x86_64-linux"}
 
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory):
-    """{fmi: unzipped DrillingSystem FMU}."""
+    """{fmi: unzipped DrillingSystem FMU} (the FMUs themselves in the folders fmi2/ and fmi3/ beside them)."""
     from drillstring.fmi import native_build
 
     out = tmp_path_factory.mktemp("drilling_system")
@@ -253,3 +254,77 @@ def test_every_variable_is_documented_with_its_unit(fmus):
         key = next((k for k in rows if k == name or k.startswith(name + "`")), None)
         assert key, f"{v.name} missing from docs/fmu.md"
         assert rows[key] == (v.unit or "-"), v.name
+
+
+LIBCOSIM_RUN = """
+import sys, numpy as np
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
+path, out, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
+log_output_level(CosimLogLevel.WARNING)
+ex = CosimExecution.from_step_size(step_size=int(1e7))   # 10 ms, in ns
+i = ex.add_local_slave(CosimLocalSlave(fmu_path=path, instance_name="system"))
+ref = {v.name.decode(): v.reference for v in ex.slave_variables(i)}
+ex.real_initial_value(i, ref["speed_setpoint"], 7.33)
+ex.real_initial_value(i, ref["wob"], 40e3)
+ex.integer_initial_value(i, ref["friction_speed"], 1)
+obs = CosimObserver.create_last_value()
+ex.add_observer(obs)
+names = sys.argv[4:]
+rows = np.empty((n, len(names)))
+for k in range(n):
+    assert ex.step(1)
+    rows[k] = obs.last_real_values(i, [ref[name] for name in names])
+np.save(out, rows)
+"""
+
+
+def test_libcosim_runs_it_as_one_fmu(fmus, tmp_path):
+    """libcosim (libcosimpy) with the FMU alone, 10 ms steps, the Fig. 6 stiff case set as initial values: the
+    monolithic truth to 1e-12 (in a process of its own: libcosim aborts its process on a failed FMU call)."""
+    pytest.importorskip("libcosimpy")
+    path = fmus[2].parent / "fmi2" / f"{MODEL}.fmu"   # the FMU as built
+    n = int(round(20.0 / DT))
+    r = subprocess.run([sys.executable, "-c", LIBCOSIM_RUN, str(path), str(tmp_path / "rows.npy"), str(n), *OUTPUTS],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "warning" not in (r.stdout + r.stderr).lower() and "error" not in (r.stdout + r.stderr).lower()
+    rows = np.load(tmp_path / "rows.npy")
+    truth = truth_of(fig6("fig6_stiff")[0], t_end=20.0)[1:]
+    assert_same({name: rows[:, k] for k, name in enumerate(OUTPUTS)}, truth)
+
+
+def test_the_scenario_runs_it_and_equals_the_core_engine(fmus):
+    """scenarios/drilling_system_fmu.toml (system_fmu = true) through the study runner with the fmu engine: the
+    DrillingSystem FMU under our master; at a communication step of h (the inputs then follow the set-point ramp
+    step by step, as the core engine's do) it equals the core engine's run of the same case to 1e-12."""
+    import tomllib
+
+    from drillstring.studies.scenario import scenario_from_dict
+    from drillstring.studies.study import simulate_case
+
+    doc = tomllib.loads((ROOT / "scenarios" / "drilling_system_fmu.toml").read_text())
+    doc.update(t_end=20.0, communication_step=5e-4)
+    runs = {}
+    for engine in ("fmu", "core"):
+        case = scenario_from_dict(doc, "drilling_system_fmu", engine=engine).cases[0]
+        assert case.system_fmu
+        runs[engine] = simulate_case(case, fmu_root=fmus[2].parent)   # the FMU built by the fixture, not rebuilt
+    fmu, core = runs["fmu"], runs["core"]
+    assert fmu.meta["fmu"].endswith("fmi2/DrillingSystem.fmu")
+    for name in ("bit_speed", "bit_torque", "surface_torque", "rotary_speed", "motor_torque"):
+        peak = np.abs(core.data[name]).max()
+        assert np.abs(fmu.data[name] - core.data[name]).max() <= TOL * peak, name
+    assert np.abs(fmu.speeds - core.speeds).max() <= TOL * np.abs(core.speeds).max()
+    assert np.ptp(core.data["bit_speed"]) > 1.0
+
+
+@pytest.mark.parametrize("keys", ({"drive": "direct"}, {"drive": "topdrive", "model": "lumped"}, {"ssp": {}}))
+def test_system_fmu_is_refused_outside_the_fe_top_drive_case(keys):
+    from drillstring.studies.scenario import ScenarioError, scenario_from_dict
+
+    doc = {"system_fmu": True, "rotary_speed": {"value": 7.33}, "wob": {"value": 40e3}, **keys}
+    with pytest.raises(ScenarioError, match="system_fmu = True: .*(top drive|ssp)"):
+        scenario_from_dict(doc, "case")

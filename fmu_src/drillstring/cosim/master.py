@@ -39,6 +39,7 @@ from ..errors import ParameterError, check_positive
 from ..integrate.simulate import CHANNELS, Run, run_profile
 
 from ..model.parameters import FMU_MODELS as MODELS
+from ..model.parameters import SYSTEM_MODEL
 STRING_OUTPUTS = ("rotary_speed", "bit_speed", "bit_torque", "surface_torque", "twist", "bit_mode")
 SCHEMES = ("gauss-seidel", "jacobi")
 
@@ -581,6 +582,39 @@ def run_direct(fmu_path, parameters: dict | None = None, rotary_speed=None, wob=
                record, {r: r[1] for r in record}, step=step)
     data = m.run(t_end, sample_rate, csv_path=csv_path, progress=progress)
     return _to_run(data, speeds, _string_positions(probe, parameters),
+                   meta={"engine": "fmu", "fmu": str(fmu_path), "step": step, "log": m.log})
+
+
+def ensure_system_fmu(out_dir=None) -> str:
+    """The native FMI 2.0 DrillingSystem.fmu beside the pythonfmu FMUs' folder ``out_dir`` (build/fmi2/ for the
+    default build/fmus), built when missing or older than a file it is made from."""
+    from ..fmi import build as fmu_build
+    from ..fmi import native_build
+
+    fmi2 = fmu_build.native_dir(Path(out_dir) if out_dir else fmu_build.default_fmu_dir())
+    path = fmi2 / f"{SYSTEM_MODEL}.fmu"
+    newest = max(p.stat().st_mtime_ns for p in native_build.source_files(SYSTEM_MODEL) if p.exists())
+    if not path.is_file() or path.stat().st_mtime_ns < newest:
+        native_build.build(fmi2.parent, only=[SYSTEM_MODEL], versions=(2,), quiet=True)
+    return str(path)
+
+
+def run_system(fmu_path, parameters: dict | None = None, speed_setpoint=None, wob=None, t_end: float = 110.0,
+               step: float = 0.01, sample_rate: float = 80.0, csv_path=None, progress=None) -> Run:
+    """The DrillingSystem FMU alone: the top drive and the string in one FMU, no coupling (what run_coupled
+    co-simulates, as run_monolithic computes it).  ``speed_setpoint`` [rad/s] and ``wob`` [N]: a number
+    (constant) or a profile of time; records what run_coupled records."""
+    parameters = dict(parameters or {})
+    speed_setpoint = as_profile("speed_setpoint", speed_setpoint)
+    wob = as_profile("wob", wob)
+    probe = Instance(SYSTEM_MODEL, fmu_path, [])
+    record, speeds = _string_record(SYSTEM_MODEL, probe)
+    record += [(SYSTEM_MODEL, "motor_torque"), (SYSTEM_MODEL, "setpoint_error")]
+    m = Master({SYSTEM_MODEL: str(fmu_path)}, [], {SYSTEM_MODEL: parameters},
+               {(SYSTEM_MODEL, "speed_setpoint"): speed_setpoint, (SYSTEM_MODEL, "wob"): wob},
+               record, {r: r[1] for r in record}, step=step)
+    data = m.run(t_end, sample_rate, csv_path=csv_path, progress=progress)
+    return _to_run(data, speeds, _string_positions(probe, parameters), extra=("motor_torque", "setpoint_error"),
                    meta={"engine": "fmu", "fmu": str(fmu_path), "step": step, "log": m.log})
 
 

@@ -501,11 +501,18 @@ def token_for(spec: dict, source_digest: str) -> str:
     return "{" + str(uuid.UUID(bytes=h.digest()[:16], version=5)) + "}"
 
 
+def source_files(model: str) -> list[Path]:
+    """The project files a native FMU of ``model`` is made from: its C sources and its variables' declarations."""
+    return [NATIVE / "ds_cosim.c", NATIVE / "ds_cosim.h", NATIVE / "model.h", NATIVE / "fmi2Functions.c",
+            NATIVE / "fmi3Functions.c", *(NATIVE / n for n in ("stepper_model.h", "string_model.h", "fe_string.h",
+                                                               "topdrive_model.h")),
+            MODELS_DIR / model / "model.c", *(CORE_DIR / n for n in CORE_SOURCES),
+            MODELS_DIR / model / f"{model}.py", HERE.parent / "model" / "parameters.py"]
+
+
 def _source_digest(model: str) -> str:
     h = hashlib.sha256()
-    for p in [NATIVE / "ds_cosim.c", NATIVE / "ds_cosim.h", NATIVE / "model.h", NATIVE / "fmi2Functions.c",
-              NATIVE / "fmi3Functions.c", *(NATIVE / n for n in ("stepper_model.h", "string_model.h", "fe_string.h",
-                                                                 "topdrive_model.h")), MODELS_DIR / model / "model.c", *(CORE_DIR / n for n in CORE_SOURCES)]:
+    for p in source_files(model):
         h.update(p.read_bytes() if p.exists() else b"")
     return h.hexdigest()
 

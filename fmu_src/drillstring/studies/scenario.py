@@ -46,6 +46,9 @@ Case keys (top level, in [[case]] tables, or as lists under [sweep])
                        on the string; lumped/reference: the 5 nodes of the lumped model]
   coupling_scheme      topdrive drive, fmu engine: "gauss-seidel" (top drive first) or "jacobi" ["gauss-seidel"]
   extrapolate_inputs   topdrive drive, fmu engine: linear extrapolation of the coupled inputs [false]
+  system_fmu           topdrive drive, fe model, no [ssp]: the fmu engine runs the native DrillingSystem FMU (the
+                       top drive and the string in one FMU, no coupling error; built into build/fmi2/ when
+                       missing) instead of TopDrive + DrillString co-simulated [false]
 
   [ssp]                run the drilling system SSP (docs/ssp.md) with our master instead of wiring the FMUs:
                        components, connections, parameter set and communication step come from the file;
@@ -160,7 +163,8 @@ from ..errors import ParameterError
 from ..model.friction import BitRockFriction
 from ..model.geometry import Section, StringGeometry, paper_string
 from ..model.lumped import LumpedParameters, lumped_node_positions
-from ..model.parameters import SCHEMA, SECTION_SLOTS, SENSORS, check, default, fmu_values, scenario_key, sensor_depths
+from ..model.parameters import (SCHEMA, SECTION_SLOTS, SENSORS, SYSTEM_MODEL, check, default, fmu_values, parts,
+                                scenario_key, sensor_depths)
 from ..model.profiles import Ramp, Table
 from ..model.topdrive import TopDriveParams
 from ..model.well import Hole, Profile, Survey, Well
@@ -244,6 +248,7 @@ CASE_SCHEMA = {
     "coupling_scheme": Key("str", SCHEMES),
     "ssp": {"file": Key("str"), "parameter_set": Key("str")},
     "extrapolate_inputs": Key("bool"),
+    "system_fmu": Key("bool"),
     "geometry": {"pipe_elements": Key("int"), "collar_elements": Key("int"), "sections": Key("sections")},
     "damping": _schema_keys("damping"),
     "friction": _schema_keys("friction", friction_speed=Key("str", FRICTION_SPEEDS)),
@@ -301,6 +306,7 @@ class Case:
     pipe_point: float
     coupling_scheme: str = "gauss-seidel"
     extrapolate_inputs: bool = False
+    system_fmu: bool = False                      # the DrillingSystem FMU instead of TopDrive + DrillString
     ssp: str | None = None                        # the SSP file the case runs ([ssp] key)
     ssp_parameter_set: str | None = None
     sweep: dict = field(default_factory=dict)     # swept key path -> value
@@ -329,7 +335,10 @@ class Case:
         return None
 
     def fmu_parameters(self, model: str) -> dict:
-        """The case's FMU parameter values for DrillString, DrillStringLumped or TopDrive (schema mapping)."""
+        """The case's FMU parameter values for DrillString, DrillStringLumped, TopDrive or DrillingSystem (its
+        parts' values; schema mapping)."""
+        if model == SYSTEM_MODEL:
+            return {k: v for part in parts(model) for k, v in self.fmu_parameters(part).items()}
         if model == "TopDrive":
             return fmu_values(model, topdrive=self.topdrive, h=self.internal_step)
         fe = self.model == "fe"
@@ -675,6 +684,8 @@ class _Resolver:
         for k in ("geometry", "damping", "friction", "topdrive", "internal_step", "communication_step"):
             if self.get(k) is not None:
                 self.fail(k, self.get(k), "is defined by the SSP's parameter set ([ssp]); remove it", "conflict")
+        if self.get("system_fmu"):
+            self.fail("system_fmu", True, "an [ssp] case runs the SSP's TopDrive + DrillString; remove it", "conflict")
         if self.get("drive", "topdrive") != "topdrive" or self.get("model", "fe") != "fe":
             key = "drive" if self.get("drive", "topdrive") != "topdrive" else "model"
             self.fail(key, self.get(key), "an [ssp] case is the fe string driven through the top drive", "conflict")
@@ -717,6 +728,14 @@ class _Resolver:
         if self.engine == "core":  # the same parameter set in-process, no FMUs
             return None, pset
         return str(path), pset
+
+    def system_fmu(self, model, drive) -> bool:
+        """system_fmu: only for the fe string through the top drive (the core engine runs the same top drive and
+        string in one stepper anyway; [ssp] refuses it, ssp_keys)."""
+        on = bool(self.get("system_fmu", False))
+        if on and (model != "fe" or drive != "topdrive"):
+            self.fail("system_fmu", True, "the DrillingSystem FMU is the fe string through the top drive", "conflict")
+        return on
 
     def case(self) -> Case:
         ssp_file = ssp_set = None
@@ -791,7 +810,8 @@ class _Resolver:
                     wob=wob, topdrive=td, t_end=t_end, communication_step=H, internal_step=h, sample_rate=sr,
                     observation_points=tuple(pts), protocol=protocol, pipe_point=pipe_point,
                     coupling_scheme=g("coupling_scheme", "gauss-seidel"),
-                    extrapolate_inputs=bool(g("extrapolate_inputs", False)), ssp=ssp_file,
+                    extrapolate_inputs=bool(g("extrapolate_inputs", False)),
+                    system_fmu=self.system_fmu(model, drive), ssp=ssp_file,
                     ssp_parameter_set=ssp_set, sweep=self.sw, raw=self.raw, well=well)
         if model == "reference":
             if case.wob_constant is None:

@@ -34,6 +34,7 @@ from ..analysis.protocol import analyse
 from ..errors import ParameterError
 from .scenario import Case, Scenario
 from ..integrate.simulate import Run, run_profile
+from ..model.parameters import SYSTEM_MODEL
 
 PROGRESS_CHUNK = 1.0  # [s] of simulated time between progress updates of the core engine
 
@@ -133,6 +134,12 @@ def _run_fmu(case: Case, progress, fmu_root=None) -> Run:
         from .system import run_case as run_ssp_case
 
         return _sensors_observed(run_ssp_case(case, progress, fmu_root), case)
+    if case.system_fmu:   # the top drive and the string in one FMU
+        run = cosim.run_system(cosim.ensure_system_fmu(fmu_dir(fmu_root)), case.fmu_parameters(SYSTEM_MODEL),
+                               case.rotary_speed, case.wob, case.t_end, step=case.communication_step,
+                               sample_rate=case.sample_rate, progress=progress)
+        run.meta.pop("log", None)
+        return _sensors_observed(run, case)
     fmus = cosim.ensure_fmus(out_dir=fmu_dir(fmu_root))
     string = fmus["DrillString" if case.model == "fe" else "DrillStringLumped"]
     sp = case.fmu_parameters("DrillString" if case.model == "fe" else "DrillStringLumped")
