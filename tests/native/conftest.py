@@ -1,4 +1,4 @@
-"""Fixtures of the native-FMU tests (helpers in native_helpers.py): the six native FMUs built once per session."""
+"""Fixtures of the native-FMU tests (helpers in native_helpers.py): the eight native FMUs (four models, FMI 2.0 and 3.0) built once per session."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ def native_build():
 
 @pytest.fixture(scope="session")
 def native_fmus(tmp_path_factory, native_build):
-    """{(model, fmi): path} of the six native FMUs (64 + 32 elements)."""
+    """{(model, fmi): path} of the eight native FMUs (64 + 32 elements)."""
     out = tmp_path_factory.mktemp("native")
     native_build.build(out, quiet=True)
     return {(m, v): out / f"fmi{v}" / f"{m}.fmu" for m in MODELS for v in (2, 3)}

@@ -1,7 +1,7 @@
-"""The six native FMUs validate with fmpy (0 problems) and expose the pythonfmu FMUs' contract: the same
-variable names, value references, causalities, units, descriptions, min/max and start values (inputs gain
-a physical range where the pythonfmu declaration has none); node_speed is one array variable in FMI 3.0;
-no output depends on an input (no feedthrough)."""
+"""The eight native FMUs validate with fmpy (0 problems) and expose the pythonfmu slaves' contract (DrillingSystem:
+its slave's declarations; it has no pythonfmu FMU): the same variable names, value references, causalities,
+units, descriptions, min/max and start values (inputs gain a physical range where the pythonfmu declaration has
+none); node_speed is one array variable in FMI 3.0; no output depends on an input (no feedthrough)."""
 
 from __future__ import annotations
 
