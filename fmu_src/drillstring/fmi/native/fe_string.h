@@ -12,9 +12,6 @@
 
 #ifdef VR_n_sections
 #define N_SLOTS(val) ((int)(val)[VR_n_sections])   /* FMI 3.0: the current size of the section arrays */
-#else
-#define N_SLOTS(val) N_section_length              /* FMI 2.0: every slot; unused ones have length 0 */
-#endif
 
 static int refuse(ds_error *e, const char *variable, double value, const char *message)
 {
@@ -23,6 +20,9 @@ static int refuse(ds_error *e, const char *variable, double value, const char *m
     snprintf(e->message, sizeof e->message, "%s", message);
     return -1;
 }
+#else
+#define N_SLOTS(val) N_section_length              /* FMI 2.0: every slot; unused ones have length 0 */
+#endif
 
 /* the used sections of the slots (s: N_section_length entries): their number, or -1 with e filled */
 static int string_sections(const double *val, ds_section *s, ds_error *e)
