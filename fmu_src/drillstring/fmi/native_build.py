@@ -144,9 +144,10 @@ ARRAY_DESCRIPTIONS = {"node_speed": "angular speed at every node from the top (r
 
 
 def fmi3_structure(variables: list) -> list:
-    """FMI 3.0 DrillString (and DrillingSystem): the structural parameters n_sections and n_nodes (parameter schema, STRUCTURAL) after
-    the FMI 2.0 variables, the section arrays sized by n_sections and node_speed (MAX_NODES value slots) sized by
-    n_nodes (ARRAY_DIMENSIONS); the value table keeps every array at its maximum size, get/set use the current one."""
+    """FMI 3.0 DrillString (and DrillingSystem): the structural parameters n_sections and n_nodes (parameter schema,
+    STRUCTURAL) after the FMI 2.0 variables, the section arrays sized by n_sections and node_speed (MAX_NODES value
+    slots) sized by n_nodes (ARRAY_DIMENSIONS); the value table keeps every array at its maximum size, get/set use the
+    current one."""
     from ..model.parameters import ARRAY_DIMENSIONS, STRUCTURAL
 
     vr = max(v["vr"] + v["count"] for v in variables)
@@ -338,11 +339,6 @@ def _common_root(spec, fmi, token, sources):
     return root
 
 
-def _depends(spec):
-    """calculatedParameter -> the parameters it depends on (the top drive's gains in use; parameter schema)."""
-    return calculated_dependencies(spec["model"])
-
-
 def model_description_fmi2(spec, token, sources) -> bytes:
     root = _common_root(spec, 2, token, sources)
     mv = ET.SubElement(root, "ModelVariables")
@@ -381,7 +377,7 @@ def model_description_fmi2(spec, token, sources) -> bytes:
     o = ET.SubElement(ms, "Outputs")
     for i in outputs:   # outputs are the state after the last doStep: no input feeds through
         ET.SubElement(o, "Unknown", {"index": str(i), "dependencies": ""})
-    deps = _depends(spec)
+    deps = calculated_dependencies(spec["model"])   # the top drive's gains in use
     iu = ET.SubElement(ms, "InitialUnknowns")
     for i, name in initial:
         d = " ".join(str(index[x]) for x in deps.get(name, []))
@@ -424,7 +420,7 @@ def model_description_fmi3(spec, token, sources) -> bytes:
     ms = ET.SubElement(root, "ModelStructure")
     for vr in outputs:   # no feedthrough: every output depends on no input
         ET.SubElement(ms, "Output", {"valueReference": str(vr), "dependencies": ""})
-    deps = _depends(spec)
+    deps = calculated_dependencies(spec["model"])   # the top drive's gains in use
     for vr, name in initial:
         d = " ".join(str(by_name[x]["vr"]) for x in deps.get(name, []))
         attrs = {"valueReference": str(vr)}

@@ -6,6 +6,7 @@ from __future__ import annotations
 from plumbing_vars import RealVar
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Variability
 
+
 def declare_inputs(slave, model):
     """The model's inputs, from the parameter schema (unit, range, description)."""
     from drillstring.model.parameters import fmu_inputs
