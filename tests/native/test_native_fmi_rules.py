@@ -116,8 +116,9 @@ def test_native_fmpy_last_step_lands_on_the_stop_time(native_fmus, fmi, stop):
 # ------------------------------------------------------------------------------ state machine, start time
 
 @pytest.mark.parametrize("fmi", (2, 3))
-def test_native_calls_the_state_machine_does_not_allow(open_fmu, fmi):
-    f = open_fmu("TopDrive", fmi)
+@pytest.mark.parametrize("model", MODELS)
+def test_native_calls_the_state_machine_does_not_allow(open_fmu, fmi, model):
+    f = open_fmu(model, fmi)
     if fmi == 2:   # FMI 2.0: no get before initialization mode; FMI 3.0 gives the start values
         assert f.call(f.get, "h") == ERROR and "fmi2GetReal: not allowed when the FMU is instantiated" in f.last_error()
         f.slave.setupExperiment(startTime=0.0)
@@ -133,7 +134,7 @@ def test_native_calls_the_state_machine_does_not_allow(open_fmu, fmi):
     f.step(0.01)
     f.slave.terminate()
     assert f.call(f.slave.terminate) == ERROR and "not allowed when the FMU is terminated" in f.last_error()
-    assert math.isfinite(f.get("rotary_speed"))
+    assert all(np.all(np.isfinite(x)) for x in outputs(f).values())
 
 
 @pytest.mark.parametrize("fmi", (2, 3))
