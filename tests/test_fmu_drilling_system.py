@@ -1,11 +1,11 @@
 """The DrillingSystem FMU (native, FMI 2.0 and 3.0): the top drive and the finite-element string in one core stepper.
 
 It is the monolithic truth of the TopDrive + DrillString co-simulation: on the Fig. 6 case (the SSP's parameter sets
-fig6_stiff and fig6_soft, 110 s) its outputs equal ``run_monolithic`` to 1e-12 of each output's peak, through fmpy
+fig6_stiff and fig6_soft, 110 s) its outputs equal ``run_monolithic`` to 1e-12 of each output's peak through fmpy,
 through the C host (tests/c_host/native_host.c, no Python in the process) and through libcosim; a set-point ramp
-with a WOB profile
-equals the same core stepper step for step; bad values are refused naming the variable; an FMU state round-trips;
-its variables are DrillString's and TopDrive's from the parameter schema, without the coupling inputs.
+with a WOB profile equals the same core stepper step for step, also as a scenario (system_fmu = true) against the
+core engine; bad values are refused naming the variable; an FMU state round-trips; its variables are DrillString's
+and TopDrive's from the parameter schema, without the coupling inputs, and are documented in docs/fmu.md.
 The native test suite (tests/native/) runs it with the other native FMUs (contract, FMI rules, robustness, states,
 hosts, the win64 DLLs under wine), and the fuzzer (tests/fuzz/) finds it in the build."""
 
@@ -174,13 +174,11 @@ def test_fig6_equals_run_monolithic_in_the_c_host(fmus, tmp_path, fmi, set_name)
 def test_the_documented_fmpy_one_liner_runs_the_fig6_case(fmus):
     """docs/native_fmus.md: simulate_fmu with the set-point, the WOB and friction_speed = 1 (slip_rate) is the
     Fig. 6 case with the stiff top drive (every other parameter at its default)."""
-    from fmpy import simulate_fmu
-
     text = (ROOT / "docs" / "native_fmus.md").read_text()
     line = next(ln for ln in text.splitlines() if "simulate_fmu('build/fmi2/DrillingSystem.fmu'" in ln)
     code = line.strip().removeprefix('python -c "').split('"')[0]
     namespace = {}
-    exec(code.replace("build/fmi2/DrillingSystem.fmu", str(fmus[2])), namespace)
+    exec(code.replace("build/fmi2/DrillingSystem.fmu", str(fmus[2].parent / "fmi2" / f"{MODEL}.fmu")), namespace)
     r = namespace["r"]
     truth = truth_of(fig6("fig6_stiff")[0])
     assert_same({name: r[name] for name in OUTPUTS}, truth)
