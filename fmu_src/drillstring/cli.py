@@ -16,6 +16,7 @@ from pathlib import Path
 
 
 from .errors import ParameterError
+from .model.parameters import NATIVE_MODELS
 
 
 class UserError(Exception):
@@ -202,11 +203,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "counts in <DIR>/<pipe>x<collar>)")
     v.set_defaults(func=_validate)
 
-    b = sub.add_parser("build", help="build the FMUs (DrillString, DrillStringLumped, TopDrive)",
-                       description="Build the FMI 2.0 co-simulation FMUs with build_fmu.py.")
+    b = sub.add_parser("build", help="build the FMUs (DrillString, DrillStringLumped, TopDrive; native DrillingSystem) "
+                       "and the SSP", description="Build the FMUs and the SSP as build_fmu.py does.")
     b.add_argument("--out", metavar="DIR", help="output folder (default build/fmus)")
-    b.add_argument("--only", nargs="+", choices=("DrillString", "DrillStringLumped", "TopDrive"),
-                   help="build only these FMUs")
+    b.add_argument("--only", nargs="+", choices=NATIVE_MODELS, help="build only these FMUs")
     b.add_argument("--check", action="store_true", help="validate the built FMUs with fmpy")
     b.set_defaults(func=_build)
     s = sub.add_parser("sweep", help="stability map / hysteresis sweep of a scenario on dask.distributed",
