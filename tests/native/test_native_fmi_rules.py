@@ -15,12 +15,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from native_helpers import MODELS, Native
+from native_helpers import FE_MODELS, MODELS, N_FREE, Native, drive_inputs
 
 ERROR = 3
 H = 5e-4   # the default internal step
 FNV0, FNVP = 14695981039346656037, 1099511628211
-N_FREE = {"DrillString": 96, "DrillStringLumped": 4, "TopDrive": 1}
 # serialized state (ds_cosim.c): header fields, the value table and the core state [u, v, scalars]
 T0, N, HOST_NEXT, ZERO, VAL = 48, 56, 64, 44, 72
 I_N, I_MODE, I_DDAMP, I_DFRIC = 0, 4, 7, 8   # scalar indices of the core (dscore.h)
@@ -40,8 +39,7 @@ def resum(b: bytearray) -> bytes:
 
 def started(open_fmu, model, fmi, **kw):
     f = open_fmu(model, fmi).init(**kw)
-    f.set(**({"speed_setpoint": 5.0, "load_torque": 8e3} if model == "TopDrive" else {"rotary_speed": 7.33,
-                                                                                       "wob": 40e3}))
+    f.set(**drive_inputs(model))
     return f
 
 
@@ -118,8 +116,9 @@ def test_native_fmpy_last_step_lands_on_the_stop_time(native_fmus, fmi, stop):
 # ------------------------------------------------------------------------------ state machine, start time
 
 @pytest.mark.parametrize("fmi", (2, 3))
-def test_native_calls_the_state_machine_does_not_allow(open_fmu, fmi):
-    f = open_fmu("TopDrive", fmi)
+@pytest.mark.parametrize("model", MODELS)
+def test_native_calls_the_state_machine_does_not_allow(open_fmu, fmi, model):
+    f = open_fmu(model, fmi)
     if fmi == 2:   # FMI 2.0: no get before initialization mode; FMI 3.0 gives the start values
         assert f.call(f.get, "h") == ERROR and "fmi2GetReal: not allowed when the FMU is instantiated" in f.last_error()
         f.slave.setupExperiment(startTime=0.0)
@@ -135,7 +134,7 @@ def test_native_calls_the_state_machine_does_not_allow(open_fmu, fmi):
     f.step(0.01)
     f.slave.terminate()
     assert f.call(f.slave.terminate) == ERROR and "not allowed when the FMU is terminated" in f.last_error()
-    assert math.isfinite(f.get("rotary_speed"))
+    assert all(np.all(np.isfinite(x)) for x in outputs(f).values())
 
 
 @pytest.mark.parametrize("fmi", (2, 3))
@@ -287,9 +286,9 @@ def crafted(f, model, good: bytes):
         cases += [("bit_mode 7", patch(VAL + 8 * vr["bit_mode"], "<d", 7.0), "bit_mode = 7: outside its range [-1, 1]"),
                   ("friction_speed 0.5", patch(VAL + 8 * vr["friction_speed"], "<d", 0.5),
                    "friction_speed = 0.5: an Integer must be a whole number")]
-    else:
+    if "soft_mode" in vr:   # TopDrive and DrillingSystem
         cases += [("soft_mode 2", patch(VAL + 8 * vr["soft_mode"], "<d", 2.0), "soft_mode = 2: a Boolean")]
-    if model == "DrillString":   # the mesh: an element count beyond its range, a section count past the slots
+    if model in FE_MODELS:   # the mesh: an element count beyond its range, a section count past the slots
         el = "section[2].elements" if f.fmi == 2 else "section.elements"
         label = "section[2].elements" if f.fmi == 2 else "section.elements[2]"
         cases.append(("elements 2001", patch(VAL + 8 * (vr[el] + 1 - (f.fmi == 2)), "<d", 2001.0),
