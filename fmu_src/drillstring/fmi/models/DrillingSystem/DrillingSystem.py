@@ -32,7 +32,8 @@ class DrillingSystem(Fmi2Slave):
         declare_string_outputs(self)
         declare_topdrive_outputs(self, "quill_speed", "quill (top) angular speed of the top drive")
         declare_parameters(self, "DrillingSystem", starts={"rayleigh_alpha": alpha, "rayleigh_beta": beta, "kp": kp,
-                                                           "ki": ki, "pipe_impedance": d.pipe_impedance})
+                                                           "ki": ki, "torque_feedback": 0.0,
+                                                           "pipe_impedance": d.pipe_impedance})
         declare_gains(self, "DrillingSystem")
 
     def make_stepper(self, p):
