@@ -1,5 +1,5 @@
 within DrillStringDynamics;
-package Functions "Functions of the string models (soft-string normal forces)"
+package Functions "Functions of the models (soft-string normal forces, well profile, top-drive gains)"
   annotation (Documentation(info="<html>
 <p>Functions evaluated at parameter time by the string models.</p>
 </html>"));

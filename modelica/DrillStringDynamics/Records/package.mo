@@ -1,5 +1,5 @@
 within DrillStringDynamics;
-package Records "Parameter records of the FMU wrappers (a string section, the well)"
+package Records "Parameter records of the FMU wrappers (a string section, the well) and the top drive's gains"
   annotation (Documentation(info="<html>
 <p>Records that group the parameters of
 <a href=\"modelica://DrillStringDynamics.FMUs.DrillString\">FMUs.DrillString</a> under the names the

@@ -11,7 +11,11 @@ class Overview "Overview of the library"
     <code>BitRockFriction</code> (paper Eq. 1-2, 11-12 with a true stick state),
     <code>ContactFriction</code> (borehole-wall friction of one node, static/kinetic with a true
     stick state, as MSL <code>BearingFriction</code>) and
-    <code>TopDrive</code> (PI speed control, torque limit, clamping anti-windup, first-order torque lag).</li>
+    <code>TopDrive</code> (speed controller chosen by <code>controller</code>: stiff PI, SoftSpeed,
+    SoftTorque or Z-Torque with band-passed torque feedback; torque limit, clamping anti-windup,
+    first-order drive lag, encoder filter).</li>
+<li><b>Types</b>: <code>TopDriveController</code> (Stiff, SoftSpeed, SoftTorque, ZTorque: the TopDrive
+    FMU's codes 0..3 in this order).</li>
 <li><b>Sources</b>: prescribed <code>Speed</code> and <code>Torque</code>; <code>Constant</code> and
     <code>Ramp</code> signals.</li>
 <li><b>DrillStrings</b>: <code>LumpedFiveDOF</code> (paper Eq. 7-10, Table 3 derived from the
@@ -20,14 +24,16 @@ class Overview "Overview of the library"
     friction at the nodes with soft-string normal forces from the well's inclination and azimuth, and
     the cased-hole friction pair above a casing shoe, the open-hole pair below).</li>
 <li><b>Records</b>: <code>Section</code> and <code>Well</code>, the parameter groups of the DrillString
-    FMU (<code>section[k].length</code>, <code>well.shoe_depth</code>, ...).</li>
+    FMU (<code>section[k].length</code>, <code>well.shoe_depth</code>, ...); <code>TopDriveGains</code>
+    (kp, ki, Z of a top-drive controller).</li>
 <li><b>Functions</b>: <code>softStringNormalForces</code> (Johancsik's soft-string model),
-    <code>profileInclination</code> (a parametric J/S well profile).</li>
+    <code>profileInclination</code> (a parametric J/S well profile), <code>topDriveGains</code> (the
+    gains of each top-drive controller, as the C core computes them).</li>
 <li><b>FMUs</b>: signal-interface wrappers with the variable names and units of the project's
     FMUs (for DrillString: its section slots, well parameters, virtual sensors and well loads), to be
     exported as FMUs by a Modelica tool.</li>
 <li><b>Examples</b>: the paper's Fig. 6 lumped case, the FE case at 7.33 rad/s, top drive coupled
-    to the FE string, a 4 km vertical well with three sections, the paper's string in a J-shaped
+    to the FE string (stiff PI; and with SoftTorque or Z-Torque on the paper's mesh), a 4 km vertical well with three sections, the paper's string in a J-shaped
     well with wall contact.</li>
 <li><b>Validation</b>: the examples against stored reference results of the Python core, the
     natural frequencies of the FE string, and the torque split of a straight inclined hole.</li>

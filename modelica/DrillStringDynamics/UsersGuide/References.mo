@@ -12,6 +12,10 @@ class References "References"
     Dynamic Systems, Measurement, and Control 107, 1985.</li>
 <li>A. Kyllingstad, P.J. Nessjoen: A new stick-slip prevention system. SPE/IADC Drilling Conference,
     2009 (SoftSpeed tuning of the top drive).</li>
+<li>S. Dwars: Recent advances in soft torque rotary systems. SPE/IADC-173037-MS, 2015 (Z-Torque: torque
+    feedback through a band-pass).</li>
+<li>U.J.F. Aarsnes, F. di Meglio, R.J. Shor: Benchmarking of industrial stick-slip mitigation
+    controllers. IFAC-PapersOnLine 51(8), 233-238, 2018 (the SoftTorque and Z-Torque presets).</li>
 <li>Modelica Association: Modelica Standard Library, Modelica.Mechanics.Rotational (connector and
     sign conventions).</li>
 </ul>

@@ -14,6 +14,13 @@ compiler <b>rumoca 0.10.2</b> (Python API):</p>
     lowest natural frequencies of the nodal inertias and element stiffnesses of the model, against
     the Python core's modal analysis;</li>
 <li>Examples.TopDriveString: the quill speed settles on the set-point;</li>
+<li>the top-drive controllers: Functions.topDriveGains (through Components.TopDrive and FMUs.TopDrive)
+    equals the core's gains of every controller to 1e-12; FMUs.TopDrive with SoftTorque and Z-Torque
+    (with and without the encoder filter) against a 5 kN.m load and Examples.TopDriveControllers
+    (16 + 8 elements, 40 s; the paper's 64 + 32 mesh, 110 s, slow test) against the core's monolithic
+    run with the same controller: speeds within 2 % of the set-point, torques within 2 % of their range
+    (measured: at most 0.1 % for the speeds, 0.8 % for the torques), the bit's stick/slip mode the same at every 80 Hz sample; both controllers
+    cure the stick-slip of the Fig. 6 case;</li>
 <li>multi-section strings: FEString with the 4 km well's three sections has the Python core's nodal
     inertias and element stiffnesses (1e-12) and modes (1e-9); Validation.VerticalWell4kmReference
     against the core's run of the same discretisation (peak, period, stuck fraction within 2 %,
