@@ -10,6 +10,9 @@ the Python core.
 * natural frequencies of the model's own nodal inertias and element stiffnesses against the core's
   modal analysis; the first one also from the simulated free vibration (Validation.FEModes);
 * Examples.TopDriveString: the quill speed settles on the set-point, as the core's run does;
+* the top-drive controllers: Functions.topDriveGains against the core's gains of every controller (1e-12);
+  FMUs.TopDrive with soft_torque and z_torque, and Examples.TopDriveControllers (16 + 8, 40 s; 64 + 32, 110 s,
+  slow), against the core's stepper with the same controller (2 % of the set-point / of the torque range);
 * FMU wrappers: names and units of the project's FMUs; their runs against the examples and the core;
 * Validation models: their online figures agree with the stored references, and the stored
   references with a live run of the core;
@@ -162,6 +165,7 @@ SMALL_MESH = {
     "DrillStringDynamics.Examples.FEString733": "nPipe=2, nCollar=1",
     "DrillStringDynamics.Validation.FEString733Reference": "nPipe=2, nCollar=1",
     "DrillStringDynamics.FMUs.DrillString": "section(elements={2, 1}), n_nodes=4",
+    "DrillStringDynamics.Examples.TopDriveControllers": "nPipe=2, nCollar=1",
 }
 
 
@@ -516,6 +520,151 @@ def test_topdrive_gains_match_core_tuning(soft):
     gains = TopDriveParams(mode="soft" if soft else "stiff").gains()
     assert rel(final(r, "kp"), gains["kp"]) < 1e-9
     assert rel(final(r, "ki"), gains["ki"]) < 1e-9
+
+
+CONTROLLER_ENUM = {"stiff": "Stiff", "soft_speed": "SoftSpeed", "soft_torque": "SoftTorque", "z_torque": "ZTorque"}
+
+
+@pytest.mark.parametrize("controller", sorted(CONTROLLER_ENUM))
+def test_topdrive_controller_gains_match_core(controller):
+    """Functions.topDriveGains through FMUs.TopDrive (the FMU's Integer code) and through Components.TopDrive
+    (Types.TopDriveController) against the core's ds_topdrive_controller: kp, ki and Z to 1e-12."""
+    from drillstring.model.topdrive import CONTROLLERS, TopDriveParams
+
+    enum = f"DrillStringDynamics.Types.TopDriveController.{CONTROLLER_ENUM[controller]}"
+    body = (f"  DrillStringDynamics.FMUs.TopDrive fmu(controller={CONTROLLERS.index(controller)}, inertia=3100, "
+            "stick_slip_frequency=0.1784);\n"
+            f"  DrillStringDynamics.Components.TopDrive td(controller={enum}, J=3100, stickSlipFrequency=0.1784);\n"
+            + "".join(f"  Real {k}{i} = {c}.{k} \"gain in use\";\n" for k in ("kp", "ki", "Z")
+                      for i, c in ((1, "fmu.topDrive"), (2, "td")))
+            + "equation\n  fmu.speed_setpoint = 0;\n  fmu.load_torque = 0;\n  td.w_ref = 0;")
+    r = simulate(harness(body), 0.02, dt=0.01)
+    gains = TopDriveParams(controller=controller, inertia=3100.0, stick_slip_frequency=0.1784).gains()
+    for k, core_key in (("kp", "kp"), ("ki", "ki"), ("Z", "torque_feedback")):
+        for i in (1, 2):
+            assert final(r, f"{k}{i}") == pytest.approx(gains[core_key], rel=1e-12, abs=0), (k, i)
+    assert (gains["torque_feedback"] > 0) == (controller == "z_torque")
+
+
+def test_topdrive_fmu_wrapper_parameters_match_schema():
+    """FMUs.TopDrive has the TopDrive FMU's parameters (all but the internal step h) under the schema's names,
+    with its units and start values (kp, ki, pipe_impedance, torque_feedback: the FMU's derived starts)."""
+    from drillstring.model.parameters import fmu_kind, fmu_parameters, fmu_start
+    from drillstring.model.topdrive import TopDriveParams
+
+    params = [p for p in fmu_parameters("TopDrive") if p.fmu != "h"]
+    d = TopDriveParams()
+    derived = {"kp": d.gains()["kp"], "ki": d.gains()["ki"], "pipe_impedance": d.pipe_impedance, "torque_feedback": 0.0}
+    flat = compiled("DrillStringDynamics.FMUs.TopDrive").to_dict("flat")["variables"]
+    lines = [f"  Real v{i} = {'if fmu.' + p.fmu + ' then 1 else 0' if fmu_kind(p) is bool else 'fmu.' + p.fmu} \"{p.fmu}\";"
+             for i, p in enumerate(params)]
+    body = ("  DrillStringDynamics.FMUs.TopDrive fmu;\n" + "\n".join(lines)
+            + "\nequation\n  fmu.speed_setpoint = 0;\n  fmu.load_torque = 0;")
+    r = simulate(harness(body, name="Schema"), 0.02, dt=0.01)
+    for i, p in enumerate(params):
+        assert p.fmu in flat, p.fmu
+        if fmu_kind(p) is float:
+            assert flat[p.fmu].get("unit", "1") == p.unit, (p.fmu, flat[p.fmu].get("unit"), p.unit)
+        start = fmu_start(p) if fmu_start(p) is not None else derived[p.fmu]
+        assert final(r, f"v{i}") == pytest.approx(float(start), rel=1e-15, abs=0), p.fmu
+
+
+@pytest.mark.parametrize("controller", ["soft_torque", "z_torque"])
+@pytest.mark.parametrize("encoder_lag", [0.0, 0.005], ids=["enc0", "enc5ms"])
+def test_topdrive_fmu_controller_matches_core(controller, encoder_lag):
+    """FMUs.TopDrive from rest to 7.33 rad/s against a 5 kN.m load with the controller's gains, the band-pass on
+    the load torque (z_torque) and the encoder filter: speed and motor torque against the core's TopDrive stepper
+    (the FMU's model) within the stiff test's 2 % of the set-point."""
+    from drillstring.integrate.stepper import Stepper
+    from drillstring.model.topdrive import CONTROLLERS, TopDriveParams, topdrive_system
+
+    body = (f"  DrillStringDynamics.FMUs.TopDrive fmu(controller={CONTROLLERS.index(controller)}, "
+            f"encoder_lag={encoder_lag});\nequation\n  fmu.speed_setpoint = 7.33;\n  fmu.load_torque = 5000;")
+    r = simulate(harness(body), 20.0, dt=0.0125)
+    tg, w = uniform(r, "fmu.rotary_speed", 20.0)
+    _, tm = uniform(r, "fmu.motor_torque", 20.0)
+    params = TopDriveParams(controller=controller, encoder_lag=encoder_lag)
+    st = Stepper(topdrive_system(params), None, topdrive=params)
+    wc, tmc = [st.rotary_speed], [st.motor_torque]
+    for _ in range(tg.size - 1):
+        st.advance(25, speed_setpoint=7.33, load_torque=5000.0)
+        wc.append(st.rotary_speed)
+        tmc.append(st.motor_torque)
+    wc, tmc = np.array(wc), np.array(tmc)
+    assert np.max(np.abs(w - wc)) <= RTOL * 7.33
+    assert np.max(np.abs(tm - tmc)) <= RTOL * np.max(np.abs(tmc))
+    if controller == "z_torque":   # the quill yields to the load: below the set-point while the high-pass passes it
+        assert w[-1] < 0.8 * 7.33 and wc[-1] < 0.8 * 7.33
+
+
+def controllers_example(controller: str, n_pipe: int, n_collar: int, f1: float, t_end: float):
+    body = ("  extends DrillStringDynamics.Examples.TopDriveControllers(controller="
+            f"DrillStringDynamics.Types.TopDriveController.{CONTROLLER_ENUM[controller]}, nPipe={n_pipe}, "
+            f"nCollar={n_collar}, firstMode={f1!r});")
+    return simulate(harness(body, name="Controllers"), t_end)
+
+
+def core_controllers_run(controller: str, n_pipe: int, n_collar: int, t_end: float):
+    """The core's monolithic run of Examples.TopDriveControllers' case: the same lumped-mass FE string, the
+    controller tuned as ``drillstring tune`` does with f_c = the first mode of that mesh."""
+    from drillstring.cosim.master import run_monolithic
+    from drillstring.model.damping import Rayleigh
+    from drillstring.model.fe import fe_system
+    from drillstring.model.friction import BitRockFriction
+    from drillstring.model.geometry import paper_string
+    from drillstring.model.profiles import Ramp, constant
+    from drillstring.model.topdrive import TopDriveParams
+    from drillstring.studies.tune import first_modes, tuned
+
+    g = paper_string(n_pipe, n_collar)
+    f1 = float(first_modes(g, "lumped")[0])
+    td = tuned(TopDriveParams.for_string(g), controller, f1)
+    run = run_monolithic(fe_system(g, Rayleigh.from_ratio(0.03), mass="lumped"),
+                         BitRockFriction(friction_speed="slip_rate"), td, Ramp(7.33, 10.0), constant(40e3), t_end)
+    return f1, run
+
+
+def compare_controllers_run(r, run, t_end: float):
+    """Quill and bit speed within 2 % of the set-point, surface and motor torque within 2 % of their range,
+    the bit's mode the same at (nearly) every 80 Hz sample; returns the bit modes."""
+    for name, core_name, scale in (("topDrive.w", "rotary_speed", 7.33), ("string.w_bit", "bit_speed", 7.33),
+                                   ("string.tau_surface", "surface_torque", None),
+                                   ("topDrive.tau_m", "motor_torque", None)):
+        tg, y = uniform(r, name, t_end)
+        yc = run.data[core_name]
+        assert np.allclose(tg, run.time)
+        scale = scale or np.max(np.abs(yc))
+        assert np.max(np.abs(y - yc)) <= RTOL * scale, (name, np.max(np.abs(y - yc)), scale)
+    _, mode = uniform(r, "bitRock.mode", t_end, hold=True)
+    mode = np.rint(mode).astype(int)
+    assert np.mean(mode != run.data["bit_mode"]) <= RTOL
+    return mode
+
+
+@pytest.mark.parametrize("controller", ["soft_torque", "z_torque"])
+def test_topdrive_controllers_example_matches_core(controller):
+    """Examples.TopDriveControllers on the 16 + 8 mesh, 40 s (the start-up, z_torque's stuck wind-up and the
+    break-away) against the core's monolithic stepper with the same controller."""
+    t_end = 40.0
+    f1, run = core_controllers_run(controller, 16, 8, t_end)
+    mode = compare_controllers_run(controllers_example(controller, 16, 8, f1, t_end), run, t_end)
+    tg = run.time
+    assert np.all(mode[tg >= 35.0] == 1) and np.all(run.data["bit_mode"][tg >= 35.0] == 1)   # sliding at the end
+    if controller == "z_torque":   # the bit stays stuck while the quill yields and the string winds up
+        assert np.all(mode[(tg > 1.0) & (tg < 15.0)] == 0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("controller", ["soft_torque", "z_torque"])
+def test_topdrive_controllers_cure_fig6_like_core(controller):
+    """Examples.TopDriveControllers as it is (the paper's 64 + 32 mesh, 110 s): the controller cures the stick-slip
+    of the stiff PI (no stuck sample over 70-110 s), as in the core's run, which the trace follows."""
+    t_end = 110.0
+    f1, run = core_controllers_run(controller, 64, 32, t_end)
+    r = controllers_example(controller, 64, 32, f1, t_end)
+    mode = compare_controllers_run(r, run, t_end)
+    steady = run.time >= 70.0
+    assert np.all(mode[steady] == 1) and np.all(run.data["bit_mode"][steady] == 1)
 
 
 # ----------------------------------------------------------------------------- FMU wrappers run
