@@ -569,6 +569,14 @@ def test_topdrive_fmu_wrapper_parameters_match_schema():
         assert final(r, f"v{i}") == pytest.approx(float(start), rel=1e-15, abs=0), p.fmu
 
 
+def test_topdrive_fmu_refuses_unknown_controller_code():
+    """An Integer code outside 0..3 stops with the wrapper's assert naming the parameter and the value."""
+    body = ("  DrillStringDynamics.FMUs.TopDrive fmu(controller=4);\nequation\n  fmu.speed_setpoint = 0;\n"
+            "  fmu.load_torque = 0;")
+    with pytest.raises(rumoca.SimulationError, match=r"controller = 4 must be 0 \(stiff\)"):
+        harness(body).simulate(t=(0.0, 0.02), dt=0.01)
+
+
 @pytest.mark.parametrize("controller", ["soft_torque", "z_torque"])
 @pytest.mark.parametrize("encoder_lag", [0.0, 0.005], ids=["enc0", "enc5ms"])
 def test_topdrive_fmu_controller_matches_core(controller, encoder_lag):
