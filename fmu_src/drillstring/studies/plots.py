@@ -11,6 +11,9 @@ the bit, Fig. 19) and ``std_along_string.png`` (standard deviation, Fig. 20).
 Top-drive studies: ``topdrive_signals.png``, one row per signal (quill speed with the set-point dashed,
 motor torque, surface torque, bit speed), one column per case, stiff beside soft for each friction
 reading, over the same time span and with shared y axes per row.
+Studies whose cases differ only in the top drive's controller: ``controllers_<case>.png`` per such group (the
+case name without the controller), bit speed, surface torque, motor torque (and in a well the stuck contact nodes)
+over time, one line per controller, and the stuck fractions per controller (``controllers_plot``).
 Studies in a well: ``torque_along_string.png`` (bit torque plus the contact torque below each measured
 depth, steady-window means, the mean surface torque at the top), ``stuck_contact_nodes.png`` (over time),
 ``well_path.png`` (vertical section and inclination against measured depth).
@@ -167,6 +170,62 @@ def topdrive_plot(results, out: Path) -> Path | None:
     return path
 
 
+CONTROLLER_ROWS = (("bit_speed", "bit speed [rad/s]", 1.0), ("surface_torque", "surface torque [kN.m]", 1e-3),
+                   ("motor_torque", "motor torque [kN.m]", 1e-3), ("stuck_contact_nodes", "stuck contact nodes", 1.0))
+
+
+def controllers_plot(runs: dict, path: Path, title: str, span: tuple, stuck: dict | None = None) -> Path:
+    """One line per controller ({controller: Run}) over ``span`` [s]: bit speed, surface torque, motor torque and,
+    when the runs carry them, the stuck contact nodes; with ``stuck`` ({controller: (stuck fraction, stuck fraction
+    over the steady window)}) a bar chart of them below."""
+    rows = [row for row in CONTROLLER_ROWS if all(row[0] in r.data.dtype.names for r in runs.values())]
+    n = len(rows) + (stuck is not None)
+    fig, axes = plt.subplots(n, 1, figsize=(9, 2.3 * n + 0.6), squeeze=False)
+    axes = axes[:, 0]
+    for c, run in runs.items():
+        m = (run.time >= span[0] - 1e-9) & (run.time <= span[1] + 1e-9)
+        for ax, (key, _, k) in zip(axes, rows):
+            ax.plot(run.time[m], k * run.data[key][m], lw=0.8, label=c)
+    for ax, (_, label, _) in zip(axes, rows):
+        ax.set_ylabel(label, fontsize=8)
+        ax.set_xlim(*span)
+        ax.grid(True, lw=0.3)
+    axes[len(rows) - 1].set_xlabel("time [s]", fontsize=8)
+    axes[0].legend(fontsize=8, ncol=len(runs))
+    if stuck is not None:
+        ax, x = axes[-1], np.arange(len(stuck))
+        ax.bar(x - 0.2, [v[0] for v in stuck.values()], 0.4, label="statistics window")
+        ax.bar(x + 0.2, [v[1] for v in stuck.values()], 0.4, label="steady window")
+        ax.set_xticks(x, list(stuck))
+        ax.set_ylabel("stuck fraction", fontsize=8)
+        ax.set_ylim(0, 1)
+        ax.legend(fontsize=8)
+        ax.grid(True, axis="y", lw=0.3)
+    axes[0].set_title(title, fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def controller_plots(results, out: Path) -> list:
+    """``controllers_plot`` of every group of cases that differ only in the controller (report.controller_groups),
+    from 10 s before the steady window to its end."""
+    from .report import controller_groups, controller_plot_name
+
+    files = []
+    for label, rs in controller_groups(results).items():
+        w = next(iter(rs.values())).case.protocol.steady_window
+        stuck = {c: (r.analysis["bit"]["stuck_fraction"], r.analysis["bit"]["stuck_fraction_steady"])
+                 for c, r in rs.items()}
+        files.append(controllers_plot({c: r.run for c, r in rs.items()}, Path(out) / controller_plot_name(label),
+                                      f"{label or 'the case'}: each controller", (max(0.0, w[0] - 10.0), w[1]),
+                                      stuck))
+    return files
+
+
 def _measured_depths(case) -> np.ndarray:
     """Measured depth of every node of the case's string [m], top -> bit."""
     return case.geometry.length - case.system().positions
@@ -295,4 +354,4 @@ def study_plots(study, out: Path) -> list:
     td = topdrive_plot(ok, out)
     if td is not None:
         files.append(td)
-    return files + well_plots(ok, out)
+    return files + controller_plots(ok, out) + well_plots(ok, out)

@@ -115,7 +115,7 @@ def write_report(study, path) -> Path:
     refs = {r.case.name: paper_reference(study.scenario.paper, r.case) for r in study.results}
     diffs = []          # the differences from the paper, filled by the sections that find them
     lines = []
-    for section in (_header, _protocol, _cases, _topdrive, _well, _verdicts_by_reading, _mean_speed_tables,
+    for section in (_header, _protocol, _cases, _topdrive, _controllers, _well, _verdicts_by_reading, _mean_speed_tables,
                     _dominant_frequencies, _fig6, _differences, _files):
         lines += section(study, refs, diffs)
     path.write_text("\n".join(lines), encoding="utf-8")
@@ -234,6 +234,96 @@ def _topdrive(study, refs, diffs) -> list:
                      f"{_f(k * s['max'])} | {_f(s['dominant_frequency_hz'], 2)} |")
     L.append("")
     return L
+
+
+CONTROLLER_KEYS = ("topdrive.controller", "topdrive.mode")
+
+
+def controller_groups(results) -> dict:
+    """The top-drive results that differ only in the controller, with the stiff PI among them:
+    {group label (the case name without the controller): {controller: result}}, in the cases' order."""
+    import json
+
+    groups = {}
+    for r in results:
+        if not (r.ok and r.case.topdrive):
+            continue
+        raw = {k: dict(v) if isinstance(v, dict) else v for k, v in r.case.raw.items()}
+        for key in CONTROLLER_KEYS:
+            raw.get("topdrive", {}).pop(key.split(".")[1], None)
+        raw.pop("name", None)
+        key = json.dumps(raw, sort_keys=True, default=str)
+        label = "-".join(p for p in r.case.name.split("-") if p != r.case.topdrive.label)
+        groups.setdefault(key, (label, {}))[1][r.case.topdrive.controller_in_use] = r
+    return {label: rs for label, rs in groups.values() if len(rs) > 1 and "stiff" in rs}
+
+
+def against_stiff(result, stiff) -> str:
+    """The stick-slip verdict against the stiff PI's on the same case: cured, made worse, or as stiff."""
+    a, b = bool(stiff.analysis["bit"]["stick_slip"]), bool(result.analysis["bit"]["stick_slip"])
+    return "cured" if a and not b else ("made worse" if b and not a else ("still sticks" if b else "no stick-slip"))
+
+
+def controller_rows(results: dict) -> list:
+    """One table row per controller of a group (``controller_groups``): the controller's gains, stuck fraction,
+    verdict against the stiff PI, bit speed, surface and motor torque, and in a well the contact torque's share
+    of the surface torque and the stuck contact nodes (steady window)."""
+    stiff = results["stiff"]
+    rows = []
+    for c, r in results.items():
+        g, b, t = r.case.topdrive.gains(), r.analysis["bit"], r.analysis["topdrive"]
+        well = "- | - |"
+        if r.run.contact_torques is not None:
+            s = torque_split(r)
+            well = f"{_f(s['contact_torque'] / s['surface_torque'])} | {_f(s['stuck_mean'], 1)} / {s['stuck_max']} |"
+        d = b["stuck_fraction_steady"] - stiff.analysis["bit"]["stuck_fraction_steady"]
+        rows.append(f"| {c} | {g['kp']:.6g} | {g['ki']:.6g} | {g['torque_feedback']:.4g} | {b['stuck_fraction']:.4f} | "
+                    f"{b['stuck_fraction_steady']:.4f} | {d:+.4f} | {_verdict(b['stick_slip'])} | {b['stick_events']} | "
+                    f"{against_stiff(r, stiff) if c != 'stiff' else '-'} | {_f(b['bit_speed_peak'])} | "
+                    f"{_f(_bit_point(r, 0.0)['std'])} | {t['surface_torque']['min'] / 1e3:.2f} .. "
+                    f"{t['surface_torque']['max'] / 1e3:.2f} | {t['motor_torque']['min'] / 1e3:.2f} .. "
+                    f"{t['motor_torque']['max'] / 1e3:.2f} | {well}")
+    return rows
+
+
+CONTROLLER_HEAD = ("| controller | kp [N.m.s/rad] | ki [N.m/rad] | Z [rad/(N.m.s)] | stuck fraction | stuck fraction, "
+                   "steady | change vs stiff, steady | stick-slip | cycles | against the stiff PI | bit speed peak [rad/s] | "
+                   "bit speed std [rad/s] | surface torque, steady [kN.m] | motor torque, steady [kN.m] | contact "
+                   "torque / surface torque | stuck contact nodes mean / max |\n" + "|---" * 16 + "|")
+
+
+def controller_plot_name(label: str) -> str:
+    return f"controllers_{label}.png" if label else "controllers.png"
+
+
+def controller_tables(results, link=lambda name: f"`{name}`") -> list:
+    """Per group of ``controller_groups``: its table, which controllers cure its stick-slip or make it worse, and
+    its plot (``link(file name)``)."""
+    L = []
+    for label, rs in controller_groups(results).items():
+        cured = [c for c, r in rs.items() if c != "stiff" and against_stiff(r, rs["stiff"]) == "cured"]
+        worse = [c for c, r in rs.items() if c != "stiff" and against_stiff(r, rs["stiff"]) == "made worse"]
+        first = (f"Cured against the stiff PI: {', '.join(cured) or 'none'}" if rs["stiff"].analysis["bit"]["stick_slip"]
+                 else "The stiff PI does not stick and slip here")
+        L += [f"### {label or 'the case'}", "", CONTROLLER_HEAD, *controller_rows(rs), "",
+              f"{first}; made worse: {', '.join(worse) or 'none'}. Plot: {link(controller_plot_name(label))}.", ""]
+    return L
+
+
+def _controllers(study, refs, diffs) -> list:
+    tables = controller_tables(study.results)
+    if not tables:
+        return []
+    return ["## Controllers side by side", "",
+            "The cases that differ only in the top drive's controller, each against the stiff PI: stuck fraction over "
+            "the statistics window and the steady window (and its change from the stiff PI's), the stick-slip verdict "
+            "(cured: the stiff PI sticks in the steady window, the controller does not; made worse: the reverse) and the "
+            "stick-slip cycles in the steady window (one stick that lasts into the window is 0 or 1 cycles, not a "
+            "limit cycle), "
+            "bit-speed peak (steady window) and std (statistics window), surface and motor torque min .. max "
+            "(steady window), and in a well the contact torque's share of the surface torque and the stuck contact "
+            "nodes (steady-window means). Plots: bit speed, surface torque, motor torque (and stuck contact nodes) "
+            "over time, one line per controller, and the stuck fractions.", "", *tables]
 
 
 def well_results(results) -> list:
