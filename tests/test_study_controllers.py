@@ -110,6 +110,7 @@ def test_the_110_s_study_cures_the_150_rpm_stick_slip_with_soft_and_z_torque_onl
 
     results = [run_case(c) for c in load_scenario(CTRL).cases if c.friction_speed == "slip_rate"]
     groups = controller_groups(results)
-    verdicts = {g: {c: against_stiff(r, rs["stiff"]) for c, r in rs.items() if c != "stiff"} for g, rs in groups.items()}
+    verdicts = {g: {c: against_stiff(r, rs["stiff"]) for c, r in rs.items() if c != "stiff"}
+                for g, rs in groups.items()}
     assert verdicts == {"rpm60-slip_rate": dict.fromkeys(("soft_speed", "soft_torque", "z_torque"), "still sticks"),
                         "rpm150-slip_rate": {"soft_speed": "still sticks", "soft_torque": "cured", "z_torque": "cured"}}

@@ -115,8 +115,8 @@ def write_report(study, path) -> Path:
     refs = {r.case.name: paper_reference(study.scenario.paper, r.case) for r in study.results}
     diffs = []          # the differences from the paper, filled by the sections that find them
     lines = []
-    for section in (_header, _protocol, _cases, _topdrive, _controllers, _well, _verdicts_by_reading, _mean_speed_tables,
-                    _dominant_frequencies, _fig6, _differences, _files):
+    for section in (_header, _protocol, _cases, _topdrive, _controllers, _well, _verdicts_by_reading,
+                    _mean_speed_tables, _dominant_frequencies, _fig6, _differences, _files):
         lines += section(study, refs, diffs)
     path.write_text("\n".join(lines), encoding="utf-8")
     return path
@@ -278,7 +278,8 @@ def controller_rows(results: dict) -> list:
             well = f"{_f(s['contact_torque'] / s['surface_torque'])} | {_f(s['stuck_mean'], 1)} / {s['stuck_max']} |"
         d = b["stuck_fraction_steady"] - stiff.analysis["bit"]["stuck_fraction_steady"]
         rows.append(f"| {c} | {g['kp']:.6g} | {g['ki']:.6g} | {g['torque_feedback']:.4g} | {b['stuck_fraction']:.4f} | "
-                    f"{b['stuck_fraction_steady']:.4f} | {d:+.4f} | {_verdict(b['stick_slip'])} | {b['stick_events']} | "
+                    f"{b['stuck_fraction_steady']:.4f} | {d:+.4f} | {_verdict(b['stick_slip'])} | "
+                    f"{b['stick_events']} | "
                     f"{against_stiff(r, stiff) if c != 'stiff' else '-'} | {_f(b['bit_speed_peak'])} | "
                     f"{_f(_bit_point(r, 0.0)['std'])} | {t['surface_torque']['min'] / 1e3:.2f} .. "
                     f"{t['surface_torque']['max'] / 1e3:.2f} | {t['motor_torque']['min'] / 1e3:.2f} .. "
@@ -287,9 +288,10 @@ def controller_rows(results: dict) -> list:
 
 
 CONTROLLER_HEAD = ("| controller | kp [N.m.s/rad] | ki [N.m/rad] | Z [rad/(N.m.s)] | stuck fraction | stuck fraction, "
-                   "steady | change vs stiff, steady | stick-slip | cycles | against the stiff PI | bit speed peak [rad/s] | "
-                   "bit speed std [rad/s] | surface torque, steady [kN.m] | motor torque, steady [kN.m] | contact "
-                   "torque / surface torque | stuck contact nodes mean / max |\n" + "|---" * 16 + "|")
+                   "steady | change vs stiff, steady | stick-slip | cycles | against the stiff PI | "
+                   "bit speed peak [rad/s] | bit speed std [rad/s] | surface torque, steady [kN.m] | "
+                   "motor torque, steady [kN.m] | contact torque / surface torque | stuck contact nodes mean / max |\n"
+                   + "|---" * 16 + "|")
 
 
 def controller_plot_name(label: str) -> str:
@@ -303,8 +305,9 @@ def controller_tables(results, link=lambda name: f"`{name}`") -> list:
     for label, rs in controller_groups(results).items():
         cured = [c for c, r in rs.items() if c != "stiff" and against_stiff(r, rs["stiff"]) == "cured"]
         worse = [c for c, r in rs.items() if c != "stiff" and against_stiff(r, rs["stiff"]) == "made worse"]
-        first = (f"Cured against the stiff PI: {', '.join(cured) or 'none'}" if rs["stiff"].analysis["bit"]["stick_slip"]
-                 else "The stiff PI does not stick and slip here")
+        first = "The stiff PI does not stick and slip here"
+        if rs["stiff"].analysis["bit"]["stick_slip"]:
+            first = f"Cured against the stiff PI: {', '.join(cured) or 'none'}"
         L += [f"### {label or 'the case'}", "", CONTROLLER_HEAD, *controller_rows(rs), "",
               f"{first}; made worse: {', '.join(worse) or 'none'}. Plot: {link(controller_plot_name(label))}.", ""]
     return L
@@ -317,8 +320,8 @@ def _controllers(study, refs, diffs) -> list:
     return ["## Controllers side by side", "",
             "The cases that differ only in the top drive's controller, each against the stiff PI: stuck fraction over "
             "the statistics window and the steady window (and its change from the stiff PI's), the stick-slip verdict "
-            "(cured: the stiff PI sticks in the steady window, the controller does not; made worse: the reverse) and the "
-            "stick-slip cycles in the steady window (one stick that lasts into the window is 0 or 1 cycles, not a "
+            "(cured: the stiff PI sticks in the steady window, the controller does not; made worse: the reverse) and "
+            "the stick-slip cycles in the steady window (one stick that lasts into the window is 0 or 1 cycles, not a "
             "limit cycle), "
             "bit-speed peak (steady window) and std (statistics window), surface and motor torque min .. max "
             "(steady window), and in a well the contact torque's share of the surface torque and the stuck contact "
