@@ -2,12 +2,13 @@
  * A C host for the native FMUs (FMI 2.0 or 3.0 co-simulation), used by tests/native and benchmarks/native_fmu.py.
  * No Python anywhere: it loads the FMU's shared library (dlopen / LoadLibrary) and calls the FMI functions.
  *
- *   native_host 2|3 LIBRARY TOKEN STOP STEP [r:VR=V | i:VR=V | b:VR=V | u:VR=V | ramp:VR=V:T]... [o:VR[:N]]...
- *               [--series] [--maps]
+ *   native_host 2|3 LIBRARY TOKEN STOP STEP [r:VR=V | i:VR=V | b:VR=V | u:VR=V | s:VR=FILE | ramp:VR=V:T]...
+ *               [o:VR[:N]]... [n:VR]... [--series] [--maps]
  *
  * r: and i: take a comma-separated list V1,V2,... (an FMI 3.0 array of that size; FMI 2.0: the variables VR,
  * VR + 1, ...).  u:VR=V (FMI 3.0) sets a UInt64 structural parameter in Configuration Mode, before
- * initialization.  The set values are applied in initialization mode (parameters and inputs), then the FMU is stepped from 0 to
+ * initialization.  s:VR=FILE (FMI 2.0) sets a String parameter to the text of FILE.  n:VR reads an Integer (FMI 3.0 Int32)
+ * output at the end.  The set values are applied in initialization mode (parameters and inputs), then the FMU is stepped from 0 to
  * STOP with STEP, as a tool drives it: before every step the ramp inputs are set (V min(1, t / T)), after every
  * step the o: outputs are read.  Prints "out VR = value" for every o: at the end (N values for an FMI 3.0 array), with
  * --series every step "t v1 v2 ..." of the o: outputs, then "timing instantiate_to_first_step_s=.. run_s=..
@@ -30,7 +31,7 @@
 #endif
 
 #define MAXV 64
-#define MAXA 16   /* values of one r: / i: list */
+#define MAXA 256   /* values of one r: / i: list */
 
 static double now(void)
 {
@@ -132,7 +133,9 @@ int main(int argc, char **argv)
     char set_t[MAXV];
     unsigned set_vr[MAXV], set_n[MAXV], out_vr[MAXV], out_n[MAXV], u_vr[MAXV];
     unsigned long long u_v[MAXV];
-    int nu = 0;
+    int nu = 0, nint = 0, nstr = 0;
+    unsigned int_vr[MAXV], str_vr[MAXV];
+    char *str_v[MAXV];
     double set_v[MAXV][MAXA], stop, step, t0, t1 = 0.0, t2, vals[4096];
     long k, nsteps;
     inst_t c;
@@ -157,6 +160,22 @@ int main(int argc, char **argv)
             out_vr[nout] = (unsigned)strtoul(a + 2, NULL, 10);
             if (strchr(a + 2, ':')) n = (unsigned)strtoul(strchr(a + 2, ':') + 1, NULL, 10);
             out_n[nout++] = n;
+        } else if (a[0] == 'n' && a[1] == ':' && nint < MAXV) {
+            int_vr[nint++] = (unsigned)strtoul(a + 2, NULL, 10);
+        } else if (a[0] == 's' && a[1] == ':' && strchr(a, '=') && nstr < MAXV) {
+            FILE *f = fopen(strchr(a, '=') + 1, "rb");
+            long len;
+            if (!f) {
+                fprintf(stderr, "cannot read %s\n", strchr(a, '=') + 1);
+                return 2;
+            }
+            fseek(f, 0, SEEK_END);
+            len = ftell(f);
+            fseek(f, 0, SEEK_SET);
+            str_v[nstr] = (char *)calloc((size_t)len + 1, 1);
+            if (!str_v[nstr] || fread(str_v[nstr], 1, (size_t)len, f) != (size_t)len) return 2;
+            fclose(f);
+            str_vr[nstr++] = (unsigned)strtoul(a + 2, NULL, 10);
         } else if (a[0] == 'u' && a[1] == ':' && strchr(a, '=') && nu < MAXV) {
             u_vr[nu] = (unsigned)strtoul(a + 2, NULL, 10);
             u_v[nu++] = strtoull(strchr(a, '=') + 1, NULL, 10);
@@ -195,6 +214,8 @@ int main(int argc, char **argv)
         int (*setI)(inst_t, const unsigned *, size_t, const int *) = sym("fmi2SetInteger");
         int (*setB)(inst_t, const unsigned *, size_t, const int *) = sym("fmi2SetBoolean");
         int (*getR)(inst_t, const unsigned *, size_t, double *) = sym("fmi2GetReal");
+        int (*getI)(inst_t, const unsigned *, size_t, int *) = sym("fmi2GetInteger");
+        int (*setS)(inst_t, const unsigned *, size_t, const char *const *) = sym("fmi2SetString");
         int (*doStep)(inst_t, double, double, int) = sym("fmi2DoStep");
         int (*term)(inst_t) = sym("fmi2Terminate");
         void (*freeI)(inst_t) = sym("fmi2FreeInstance");
@@ -213,6 +234,7 @@ int main(int argc, char **argv)
                 else CHECK(setB(c, &vr, 1, &iv), "fmi2SetBoolean");
             }
         }
+        for (i = 0; i < nstr; i++) CHECK(setS(c, &str_vr[i], 1, (const char *const *)&str_v[i]), "fmi2SetString");
         CHECK(exit_(c), "fmi2ExitInitializationMode");
         for (k = 0; k < nsteps; k++) {
             for (i = 0; i < nramp; i++) {
@@ -241,6 +263,11 @@ int main(int argc, char **argv)
                 printf("out %u = %.17g\n", vr, vals[0]);
             }
         }
+        for (i = 0; i < nint; i++) {
+            int iv;
+            CHECK(getI(c, &int_vr[i], 1, &iv), "fmi2GetInteger");
+            printf("out %u = %d\n", int_vr[i], iv);
+        }
         if (maps) print_maps();
         CHECK(term(c), "fmi2Terminate");
         freeI(c);
@@ -253,6 +280,7 @@ int main(int argc, char **argv)
         int (*setI)(inst_t, const unsigned *, size_t, const int *, size_t) = sym("fmi3SetInt32");
         int (*setB)(inst_t, const unsigned *, size_t, const int *, size_t) = sym("fmi3SetBoolean");
         int (*getR)(inst_t, const unsigned *, size_t, double *, size_t) = sym("fmi3GetFloat64");
+        int (*getI)(inst_t, const unsigned *, size_t, int *, size_t) = sym("fmi3GetInt32");
         int (*doStep)(inst_t, double, double, int, int *, int *, int *, double *) = sym("fmi3DoStep");
         int (*term)(inst_t) = sym("fmi3Terminate");
         void (*freeI)(inst_t) = sym("fmi3FreeInstance");
@@ -301,6 +329,11 @@ int main(int argc, char **argv)
             unsigned j;
             CHECK(getR(c, &out_vr[i], 1, vals, out_n[i]), "fmi3GetFloat64");
             for (j = 0; j < out_n[i]; j++) printf("out %u = %.17g\n", out_vr[i] + j, vals[j]);
+        }
+        for (i = 0; i < nint; i++) {
+            int iv;
+            CHECK(getI(c, &int_vr[i], 1, &iv, 1), "fmi3GetInt32");
+            printf("out %u = %d\n", int_vr[i], iv);
         }
         if (maps) print_maps();
         CHECK(term(c), "fmi3Terminate");

@@ -142,6 +142,8 @@ class Native:
                 (self.slave.setInteger if self.fmi == 2 else self.slave.setInt32)(vr, [int(value)])
             elif t == "UInt64":
                 self.slave.setUInt64(vr, [int(value)])
+            elif t == "String":
+                self.slave.setString(vr, [value])
             else:
                 self.slave.setBoolean(vr, [bool(value)])
 
@@ -169,6 +171,8 @@ class Native:
             return np.array(self.slave.getInt32(vr, nValues=self.size(name)))
         if t in ("Integer", "Int32"):
             return (self.slave.getInteger if self.fmi == 2 else self.slave.getInt32)(vr)[0]
+        if t == "String":
+            return self.slave.getString(vr)[0].decode()
         return self.slave.getBoolean(vr)[0]
 
     def has_node_speeds(self):

@@ -68,12 +68,17 @@ def test_native_contract_equals_the_pythonfmu_fmu(native_fmus, model):
         for key in ("unit", "start", "min", "max"):
             if rc.get(key) is None:
                 continue
-            if key == "unit" or rc.tag == "Boolean":
+            if key == "unit" or rc.tag in ("Boolean", "String"):
                 assert nc.get(key) == rc.get(key), (name, key)
             else:
                 assert float(nc.get(key)) == float(rc.get(key)), (name, key)
         if r.get("causality") == "input":
             assert nc.get("min") is not None and nc.get("max") is not None, name
+        if rc.tag == "String":   # FMI 3.0: the survey text is the arrays survey.* sized by n_stations
+            assert name == "well.survey" and name not in three
+            assert all(three[f"survey.{a}"].find("Dimension").get("valueReference") ==
+                       three["n_stations"].get("valueReference") for a in ("md", "inclination", "azimuth"))
+            continue
         base, _, field = name.replace("]", "").partition("[")
         v3 = three[base + ("." + field.split(".", 1)[1] if "." in field else "")]
         assert v3.tag == tag3[rc.tag]

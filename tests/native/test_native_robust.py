@@ -165,8 +165,9 @@ def test_native_wrong_type_and_unknown_value_reference(open_fmu, fmi):
         assert f.call(fn, vrs) == ERROR
         assert text in f.last_error(), (text, f.last_error())
     if fmi == 2:
-        assert f.call(s.getString, [vb]) == ERROR and "no String variables" in f.last_error()
-        assert f.call(s.setString, [vb], ["x"]) == ERROR and "no String variables" in f.last_error()
+        assert f.call(s.getString, [vb]) == ERROR and "is a Real variable, not String" in f.last_error()
+        assert f.call(s.setString, [vb], ["x"]) == ERROR and "is a Real variable, not String" in f.last_error()
+        assert f.call(s.getReal, [f.vr["well.survey"]]) == ERROR and "is a String variable" in f.last_error()
     else:
         assert f.call(s.getString, [vb]) == ERROR and "no variables of this type" in f.last_error()
         assert f.call(s.getFloat64, [f.vr["node_speed"] + 1]) == ERROR

@@ -113,6 +113,7 @@ int ds_well_parse_survey(const char *text, int capacity, double *md, double *inc
                          ds_error *e) {
     if (!text) return ds__fail(e, "survey", 0.0, "no survey text given");
     int n = 0, line = 0;
+    double to_rad = W_PI / 180.0;   /* degrees, unless a first line "units m rad rad" says radians */
     const char *p = text;
     while (*p) {
         const char *end = strchr(p, '\n');
@@ -134,6 +135,16 @@ int ds_well_parse_survey(const char *text, int capacity, double *md, double *inc
         double v[3];
         int k = 0;
         char *c = buf;
+        while (*c == ' ') c++;
+        if (n == 0 && strncmp(c, "units", 5) == 0) {   /* "units m deg deg" (the default) or "units m rad rad" */
+            char u[4][16];
+            if (sscanf(c, "%15s %15s %15s %15s", u[0], u[1], u[2], u[3]) == 4 && strcmp(u[1], "m") == 0 &&
+                strcmp(u[2], u[3]) == 0 && (strcmp(u[2], "deg") == 0 || strcmp(u[2], "rad") == 0)) {
+                to_rad = strcmp(u[2], "rad") == 0 ? 1.0 : W_PI / 180.0;
+                continue;
+            }
+            return ds__fail(e, name, 0.0, "a units line must read \"units m deg deg\" or \"units m rad rad\"");
+        }
         for (;;) {
             while (*c == ' ') c++;
             if (!*c) break;
@@ -148,8 +159,8 @@ int ds_well_parse_survey(const char *text, int capacity, double *md, double *inc
         if (k != 3) return ds__fail(e, name, (double)k, "must hold three numbers: md [m], inclination [deg], azimuth [deg]");
         if (n >= capacity) return ds__fail(e, "survey", (double)(n + 1), "more stations than the capacity");
         md[n] = v[0];
-        inc[n] = v[1] * (W_PI / 180.0);
-        azi[n] = v[2] * (W_PI / 180.0);
+        inc[n] = to_rad == 1.0 ? v[1] : v[1] * to_rad;
+        azi[n] = to_rad == 1.0 ? v[2] : v[2] * to_rad;
         n++;
     }
     if (check_stations(n, md, inc, azi, e)) return DS_ERR;

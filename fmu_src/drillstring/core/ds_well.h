@@ -60,7 +60,8 @@ DS_API int ds_well_min_curvature(int n_stations, const double *md, const double 
                                  int n_points, const double *md_points, double *inc_out, double *azi_out,
                                  double *tvd, double *north, double *east, ds_error *e);
 /* survey text: one station per line, "md inclination azimuth" in m and degrees (the usual survey listing),
- * separated by blanks, tabs, commas or semicolons; '#' starts a comment; blank lines are skipped.  Writes at most
+ * separated by blanks, tabs, commas or semicolons; '#' starts a comment; blank lines are skipped; a line
+ * "units m rad rad" before the first station gives the angles in rad ("units m deg deg": the default).  Writes at most
  * capacity stations (inc, azi in rad) and their number; refuses a line that is not three numbers (naming
  * "survey line <k>") and more stations than capacity; the stations are then checked as by ds_well_min_curvature */
 DS_API int ds_well_parse_survey(const char *text, int capacity, double *md, double *inc, double *azi, int *n_out,

@@ -93,7 +93,7 @@ def native_variables(model: str, fmi: int = 2, **build_options) -> dict:
         num = lambda k: float(child.get(k)) if child.get(k) is not None else None  # noqa: E731
         start = child.get("start")
         if start is not None:
-            start = {"Real": float, "Integer": int, "Boolean": lambda s: s == "true"}[child.tag](start)
+            start = {"Real": float, "Integer": int, "Boolean": lambda s: s == "true", "String": str}[child.tag](start)
         scalars.append({
             "name": sv.get("name"), "vr": int(sv.get("valueReference")), "type": child.tag,
             "causality": sv.get("causality") or "local", "variability": sv.get("variability") or "continuous",
@@ -140,13 +140,15 @@ ARRAY_DESCRIPTIONS = {"node_speed": "angular speed at every node from the top (r
 
 
 def fmi3_structure(variables: list) -> list:
-    """FMI 3.0 DrillString: the structural parameters n_sections and n_nodes (parameter schema, STRUCTURAL) after
-    the FMI 2.0 variables, the section arrays sized by n_sections and node_speed (MAX_NODES value slots) sized by
-    n_nodes (ARRAY_DIMENSIONS); the value table keeps every array at its maximum size, get/set use the current one."""
-    from ..model.parameters import ARRAY_DIMENSIONS, STRUCTURAL
+    """FMI 3.0 DrillString: the structural parameters n_sections, n_nodes and n_stations (parameter schema,
+    STRUCTURAL) after the FMI 2.0 variables, the section arrays sized by n_sections, node_speed (MAX_NODES value
+    slots) sized by n_nodes and the survey arrays (SURVEY_STATIONS slots, SURVEY_ARRAYS) sized by n_stations in place
+    of the survey text well.survey (ARRAY_DIMENSIONS); the value table keeps every array at its maximum size, get/set
+    use the current one."""
+    from ..model.parameters import ARRAY_DIMENSIONS, STRUCTURAL, SURVEY_ARRAYS, SURVEY_STATIONS
 
     vr = max(v["vr"] + v["count"] for v in variables)
-    out = list(variables)
+    out = [v for v in variables if v["type"] != "String"]
     for p in STRUCTURAL:
         out.append({"name": p.fmu, "vr": vr, "count": 1, "type": "UInt64", "causality": "structuralParameter",
                     "variability": "fixed", "initial": None, "description": p.description, "start": p.default,
@@ -157,6 +159,14 @@ def fmi3_structure(variables: list) -> list:
                 "start": None, "min": None, "max": None, "unit": "rad/s",
                 "element_names": [f"node_speed[{k}]" for k in range(1, MAX_NODES + 1)],
                 "element_starts": [0.0] * MAX_NODES, "element_descriptions": [""] * MAX_NODES})
+    vr += MAX_NODES
+    for p in SURVEY_ARRAYS:
+        out.append({"name": p.fmu, "vr": vr, "count": SURVEY_STATIONS, "type": "Real", "causality": "parameter",
+                    "variability": "fixed", "initial": None, "description": p.description, "start": p.default,
+                    "min": p.fmu_range[0], "max": p.fmu_range[1], "unit": p.unit,
+                    "element_names": [f"{p.fmu}[{k}]" for k in range(1, SURVEY_STATIONS + 1)],
+                    "element_starts": [p.default] * SURVEY_STATIONS, "element_descriptions": [""] * SURVEY_STATIONS})
+        vr += SURVEY_STATIONS
     for v in out:
         dim = ARRAY_DIMENSIONS.get(v["name"].split(".")[0])
         if dim and "element_names" in v:
@@ -182,7 +192,8 @@ def _cnum(x, default):
 CAUS = {"parameter": "MV_PARAMETER", "calculatedParameter": "MV_CALCULATED", "input": "MV_INPUT",
         "output": "MV_OUTPUT", "local": "MV_CONSTANT", "independent": "MV_INDEPENDENT",
         "structuralParameter": "MV_STRUCTURAL"}
-TYPES = {"Real": "MV_REAL", "Integer": "MV_INTEGER", "Boolean": "MV_BOOLEAN", "UInt64": "MV_UINT64"}
+TYPES = {"Real": "MV_REAL", "Integer": "MV_INTEGER", "Boolean": "MV_BOOLEAN", "UInt64": "MV_UINT64",
+         "String": "MV_STRING"}
 
 
 def element_name(name: str, k: int, fmi: int) -> str:
@@ -217,8 +228,17 @@ def c_name(name: str) -> str:
 
 
 def model_variables_h(spec: dict, token: str, fmi: int) -> str:
+    """The C variable table.  A String parameter (FMI 2.0 DrillString's well.survey) keeps its text in the instance
+    and the stations it holds in value slots after the variables' (MV_N_VISIBLE ..): 1 + 3 SURVEY_STATIONS values
+    (the count, md, inclination, azimuth), which FMU states carry with the other values."""
+    from ..model.parameters import SURVEY_STATIONS
+
     vs = spec["variables"]
-    n_values = max(v["vr"] + v["count"] for v in vs)
+    n_visible = max(v["vr"] + v["count"] for v in vs)
+    strings = [v for v in vs if v["type"] == "String"]
+    if len(strings) > 1:
+        raise ValueError(f"{spec['model']}: the native FMUs take at most one String variable")
+    n_values = n_visible + (1 + 3 * SURVEY_STATIONS if strings else 0)
     index = [-1] * n_values
     for i, v in enumerate(vs):
         for k in range(v["count"]):
@@ -229,12 +249,17 @@ def model_variables_h(spec: dict, token: str, fmi: int) -> str:
              f'#define MV_MODEL_ID "{spec["model"]}"', f'#define MV_TOKEN "{token}"',
              f"#define DSI_MAX_NODES {MAX_NODES}",
              f"#define DS_MODAL {1 if o.get('form') == 'modal' else 0}",
-             f"#define MV_N_VARS {len(vs)}", f"#define MV_N_VALUES {n_values}",
+             f"#define MV_N_VARS {len(vs)}", f"#define MV_N_VALUES {n_values}", f"#define MV_N_VISIBLE {n_visible}",
              f"#define MV_N_LOG_CATEGORIES {len(LOG_CATEGORIES)}",
              f"#define DSI_GRID_TOL {GRID_TOLERANCE!r}", f"#define DSI_STEP_REL_TOL {STEP_RELATIVE_TOLERANCE!r}",
              f"#define DSI_POINT_TOL {POINT_TOLERANCE!r}", f"#define DSI_START_SPACING {START_SPACING_LIMIT!r}",
              f"#define DSI_START_MAX {START_TIME_MAX!r}",
              f"#define DSI_MAX_STEPS {MAX_STEPS_NATIVE}L"]
+    if strings:
+        lines += [f"#define MV_STRING_VR {strings[0]['vr']}", f"#define DSI_SURVEY_STATIONS {SURVEY_STATIONS}",
+                  f"#define VS_survey {n_visible}   /* the stations of the text: count, md, inclination, azimuth */"]
+    elif fmi == 3 and any(v["name"] == "survey.md" for v in vs):
+        lines.append(f"#define DSI_SURVEY_STATIONS {SURVEY_STATIONS}")
     for v in vs:
         lines.append(f"#define VR_{c_name(v['name'])} {v['vr']}")
         if v["causality"] == "independent":
@@ -244,7 +269,7 @@ def model_variables_h(spec: dict, token: str, fmi: int) -> str:
     lines += ["#ifdef MV_DEFINE_TABLE", "static const mv_var MV_VARS[MV_N_VARS] = {"]
     by_name = {v["name"]: v for v in vs}
     for v in vs:
-        start = v["start"] if v["start"] is not None else 0.0
+        start = v["start"] if v["start"] is not None and v["type"] != "String" else 0.0
         element = f'"{element_name(v["name"], 0, fmi).replace("[0]", "[%u]")}"' if "element_names" in v else "0"
         dim = by_name[v["dim"]]["vr"] if v.get("dim") else -1
         lines.append(f'    {{{v["vr"]}u, {v["count"]}, {dim}, "{v["name"]}", {element}, {TYPES[v["type"]]}, '
@@ -258,7 +283,8 @@ def model_variables_h(spec: dict, token: str, fmi: int) -> str:
     starts = [0.0] * n_values
     for v in vs:
         for k in range(v["count"]):
-            starts[v["vr"] + k] = (v["element_starts"][k] if "element_starts" in v else v["start"]) or 0.0
+            starts[v["vr"] + k] = 0.0 if v["type"] == "String" else \
+                (v["element_starts"][k] if "element_starts" in v else v["start"]) or 0.0
     lines += ["};", "/* the start value of every value reference (each array element its own) */",
               "static const double MV_START[MV_N_VALUES] = {"]
     lines += ["    " + ", ".join(_cnum(x, "0.0") for x in starts[k:k + 8]) + "," for k in range(0, n_values, 8)]
@@ -502,7 +528,8 @@ def token_for(spec: dict, source_digest: str) -> str:
 def _source_digest(model: str) -> str:
     h = hashlib.sha256()
     for p in [NATIVE / "ds_cosim.c", NATIVE / "ds_cosim.h", NATIVE / "model.h", NATIVE / "fmi2Functions.c",
-              NATIVE / "fmi3Functions.c", MODELS_DIR / model / "model.c", CORE_DIR / "dscore.c", CORE_DIR / "dscore.h"]:
+              NATIVE / "fmi3Functions.c", MODELS_DIR / model / "model.c", CORE_DIR / "dscore.c", CORE_DIR / "dscore.h",
+              CORE_DIR / "ds_well.c", CORE_DIR / "ds_well.h", NATIVE / "string_model.h", NATIVE / "stepper_model.h"]:
         h.update(p.read_bytes() if p.exists() else b"")
     return h.hexdigest()
 

@@ -42,7 +42,7 @@ def _izeros(vrs=(), *args):
     return [0] * len(vrs)
 
 
-_KIND_NAMES = {float: "Real", int: "Integer", bool: "Boolean"}
+_KIND_NAMES = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
 
 
 class Access:
@@ -69,6 +69,12 @@ class Access:
                     "fmi2ExitInitializationMode (use fmi2Reset to start over)")
         if kind is float and not math.isfinite(value):
             return f"{name} = {num(value)}: must be finite"
+        if kind is str:
+            return self.string_error(name, value)
+        return None
+
+    def string_error(self, name, value):
+        """Why a String parameter's value is refused at set time (None: taken); the slaves with a String refine it."""
         return None
 
     def _set_all(self, vrs, values, kind):
@@ -119,9 +125,14 @@ class Access:
 
     @guarded(lambda vrs=(), *a: [""] * len(vrs))
     def get_string(self, vrs):
+        out = []
         for vr in vrs:
-            self._not_a(vr, "a String")
-        return [""] * len(vrs)
+            if self._types.get(vr) is str:
+                out.append(str(self._getter[vr]()))
+            else:
+                self._not_a(vr, "a String")
+                out.append("")
+        return out
 
     @guarded(_nothing)
     def set_real(self, vrs, values):
@@ -144,5 +155,4 @@ class Access:
 
     @guarded(_nothing)
     def set_string(self, vrs, values):
-        for vr in vrs:
-            self._not_a(vr, "a settable String")
+        self._set_all(vrs, values, str)

@@ -83,6 +83,7 @@ def declare_string_outputs(slave, n_nodes=None):
     slave.output("energy_dissipated", "dissipated",
                  "energy dissipated since the start by viscous damping and bit-rock friction", unit="J")
     if n_nodes is None:
+        declare_well_outputs(slave)
         declare_sensor_outputs(slave)
         return
     for i in range(n_nodes):
@@ -105,3 +106,40 @@ def declare_sensor_outputs(slave):
         for k in range(1, SENSORS + 1):
             slave.output(sensor_name(k, field), lambda st, d=sensor_name(k, "depth"), i=i: st.sensor(slave.p[d])[i],
                          text.format(k=k), unit=unit)
+
+
+def declare_well_outputs(slave):
+    """DrillString's outputs of the well (the core's soft-string forces and wall contact)."""
+    slave.output("hook_load", "hook_load", "static hook load: the axial tension at the top (buoyed weight along the "
+                 "path minus the weight on bit; rotating string, no axial friction) at the last step's wob", unit="N")
+    slave.output("contact_torque", "contact_torque", "total torque of the borehole wall's contact friction on the "
+                 "string (> 0 resists forward rotation), average over the last internal step; in steady rotation "
+                 "surface_torque = bit_torque + contact_torque", unit="N.m")
+    slave.output("stuck_contact_nodes", "stuck_contact_nodes", "number of contact nodes stuck to the wall (speed "
+                 "exactly 0) after the last internal step", kind=int, min=0)
+
+
+def string_well(p):
+    """The Well of DrillString's parameters: the hole (well.*), the path the survey text well.survey (ParameterError
+    naming survey ... for bad text) or, when it is empty, the profile (well.kickoff_depth ...)."""
+    from drillstring.model.parameters import core_values
+    from drillstring.model.well import Hole, Profile, Survey, Well
+
+    values = core_values("DrillString", "well", p)
+    text = values.pop("survey")
+    hole = Hole(**{k: values.pop(k) for k in ("mud_density", "shoe_depth", "mu_static_cased", "mu_kinetic_cased",
+                                              "mu_static_open", "mu_kinetic_open")})
+    return Well(Survey.from_text(text) if text.strip() else Profile(**values), hole)
+
+
+def survey_error(text):
+    """Why a survey text is refused (None: empty, or stations the core reads), naming the line or station."""
+    from drillstring.errors import ParameterError
+    from drillstring.model.well import Survey
+
+    try:
+        if text.strip():
+            Survey.from_text(text)
+    except ParameterError as e:
+        return f"well.survey: {e.field} = {e.value!r}: {e.reason}"
+    return None

@@ -45,6 +45,8 @@ STATE_MAGNITUDE_MAX = math.sqrt(sys.float_info.max)
 
 
 def _kind_error(name, value, kind):
+    if kind is str:
+        return None if isinstance(value, str) else f"parameter {name} = {num(value)}: must be a string"
     if kind is bool:
         return None if isinstance(value, bool) else f"parameter {name} = {num(value)}: must be a boolean"
     if kind is int:

@@ -7,7 +7,7 @@ import math
 from numbers import Integral, Real as _RealNumber
 
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Variability
-from pythonfmu.variables import Boolean, Integer, Real
+from pythonfmu.variables import Boolean, Integer, Real, String
 
 
 def num(value) -> str:
@@ -78,6 +78,11 @@ class BooleanVar(Boolean):
     min = max = None
 
 
+class StringVar(String):
+    unit = None
+    min = max = None
+
+
 class Declarations:
     """The slave's variable declarations (a mixin of fmi_plumbing.CoreSlave, which holds the tables they fill:
     p, u, _types, _getter, _reals, _inputs, _defaults, _kind, _ranges, _input_ranges, _bind, _zero,
@@ -100,12 +105,14 @@ class Declarations:
         self.p[name] = start
         self._defaults[name] = start
         self._kind[name] = kind
-        cls = {float: RealVar, int: IntegerVar, bool: BooleanVar}[kind]
-        extra = {} if kind is bool else dict(min=min, max=max)
+        cls = {float: RealVar, int: IntegerVar, bool: BooleanVar, str: StringVar}[kind]
+        extra = {} if kind in (bool, str) else dict(min=min, max=max)
         if kind is float:
             extra["unit"] = unit
-        if kind is not bool:
+        if kind in (float, int):
             self._ranges[name] = (min, max, unit)
+        if kind is str:
+            extra["start"] = start
         var = cls(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
                   initial=Fmi2Initial.exact, description=description, **extra)
         return self._register(var, kind, lambda: self.p[name], lambda v: self.p.__setitem__(name, kind(v)))

@@ -200,6 +200,19 @@ def _slots():
     return out
 
 
+# The DrillString FMUs' well (the [well] table of a scenario): the hole and the parametric profile (well.*), or survey
+# stations: FMI 2.0 the String well.survey, FMI 3.0 the arrays survey.* of n_stations entries (0: the profile).
+SURVEY_STATIONS = 200   # the most survey stations an FMU takes
+DEPTH_MAX = SECTION_SLOTS * 20000.0   # [m] the longest string of the section slots
+SURVEY_ARRAYS: tuple = (   # FMI 3.0 DrillString only (value slots: SURVEY_STATIONS each)
+    _p("survey.md", "m", 0.0, "measured depth of the survey stations from the string's top: 0 first, increasing, the last "
+       "at or below the string's length", lower=0.0, fmu="survey.md", models=("DrillString",), fmu_range=(0.0, DEPTH_MAX)),
+    _p("survey.inclination", "rad", 0.0, "inclination of the survey stations (0 vertical)", lower=0.0, upper=math.pi,
+       fmu="survey.inclination", models=("DrillString",), fmu_range=(0.0, math.pi)),
+    _p("survey.azimuth", "rad", 0.0, "azimuth of the survey stations", fmu="survey.azimuth", models=("DrillString",),
+       fmu_range=(-2.0 * math.pi, 2.0 * math.pi)),
+)
+
 SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
     # ---- sections (the scenario's [[geometry.sections]] entries; DrillString has section[k].*, DrillStringLumped
     #      pipe_* and collar_*)
@@ -281,30 +294,47 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
        "OD; default: the outer diameter), >= outer diameter", lower=0.0, lower_open=True,
        scenario="geometry.sections[].contact_diameter"),
     _p("well.mud_density", "kg/m3", 1200.0, "mud density rho_mud (buoyancy factor 1 - rho_mud / rho of the string)",
-       lower=0.0, scenario="well.mud_density"),
+       lower=0.0, scenario="well.mud_density",
+       fmu="well.mud_density", models=("DrillString",), fmu_range=(0.0, 5000.0)),
     _p("well.shoe_depth", "m", 0.0, "measured depth of the casing shoe: cased hole above, open hole below",
-       lower=0.0, scenario="well.shoe_depth"),
+       lower=0.0, scenario="well.shoe_depth",
+       fmu="well.shoe_depth", models=("DrillString",), fmu_range=(0.0, DEPTH_MAX)),
     _p("well.mu_static_cased", "1", 0.25, "static wall friction coefficient in the cased hole", lower=0.0,
-       scenario="well.mu_static_cased"),
+       scenario="well.mu_static_cased",
+       fmu="well.mu_static_cased", models=("DrillString",), fmu_range=(0.0, 10.0)),
     _p("well.mu_kinetic_cased", "1", 0.2, "kinetic wall friction coefficient in the cased hole, <= static",
-       lower=0.0, scenario="well.mu_kinetic_cased"),
+       lower=0.0, scenario="well.mu_kinetic_cased",
+       fmu="well.mu_kinetic_cased", models=("DrillString",), fmu_range=(0.0, 10.0)),
     _p("well.mu_static_open", "1", 0.35, "static wall friction coefficient in the open hole", lower=0.0,
-       scenario="well.mu_static_open"),
+       scenario="well.mu_static_open",
+       fmu="well.mu_static_open", models=("DrillString",), fmu_range=(0.0, 10.0)),
     _p("well.mu_kinetic_open", "1", 0.3, "kinetic wall friction coefficient in the open hole, <= static",
-       lower=0.0, scenario="well.mu_kinetic_open"),
+       lower=0.0, scenario="well.mu_kinetic_open",
+       fmu="well.mu_kinetic_open", models=("DrillString",), fmu_range=(0.0, 10.0)),
     _p("well.kickoff_depth", "m", 0.0, "profile: measured depth where the build starts", lower=0.0,
-       scenario="well.kickoff_depth"),
+       scenario="well.kickoff_depth",
+       fmu="well.kickoff_depth", models=("DrillString",), fmu_range=(0.0, DEPTH_MAX)),
     _p("well.build_rate", "rad/m", 3.0 * math.pi / 180.0 / 30.0, "profile: build rate (3 deg/30 m)", lower=0.0,
-       lower_open=True, scenario="well.build_rate"),
+       lower_open=True, scenario="well.build_rate",
+       fmu="well.build_rate", models=("DrillString",), fmu_range=(1e-06, 1.0)),
     _p("well.hold_inclination", "rad", 0.0, "profile: inclination of the hold section (0: vertical well)",
-       lower=0.0, upper=math.pi, scenario="well.hold_inclination"),
-    _p("well.azimuth", "rad", 0.0, "profile: azimuth of the well's vertical plane", scenario="well.azimuth"),
+       lower=0.0, upper=math.pi, scenario="well.hold_inclination",
+       fmu="well.hold_inclination", models=("DrillString",), fmu_range=(0.0, math.pi)),
+    _p("well.azimuth", "rad", 0.0, "profile: azimuth of the well's vertical plane", scenario="well.azimuth",
+       fmu="well.azimuth", models=("DrillString",), fmu_range=(-2.0 * math.pi, 2.0 * math.pi)),
     _p("well.drop_depth", "m", 0.0, "profile: measured depth where the drop starts (with drop_rate > 0), at or "
-       "below the end of the build", lower=0.0, scenario="well.drop_depth"),
+       "below the end of the build", lower=0.0, scenario="well.drop_depth",
+       fmu="well.drop_depth", models=("DrillString",), fmu_range=(0.0, DEPTH_MAX)),
     _p("well.drop_rate", "rad/m", 0.0, "profile: drop rate (0: no drop, a J profile; > 0: an S profile)",
-       lower=0.0, scenario="well.drop_rate"),
+       lower=0.0, scenario="well.drop_rate",
+       fmu="well.drop_rate", models=("DrillString",), fmu_range=(0.0, 1.0)),
     _p("well.final_inclination", "rad", 0.0, "profile: inclination at the end of the drop, < hold_inclination",
-       lower=0.0, upper=math.pi, scenario="well.final_inclination"),
+       lower=0.0, upper=math.pi, scenario="well.final_inclination",
+       fmu="well.final_inclination", models=("DrillString",), fmu_range=(0.0, math.pi)),
+    _p("well.survey", "", "", f"survey stations, one per line \"md inclination azimuth\" in m, deg, deg (a first line "
+       f"\"units m rad rad\": in rad), md from 0 increasing to at least the string's length, at most {SURVEY_STATIONS} "
+       "stations; empty: the profile well.kickoff_depth ... (FMI 2.0; FMI 3.0 has the arrays survey.*)",
+       fmu="well.survey", models=("DrillString",)),
     # ---- the fixed-step scheme
     _p("stepper.h", "s", 5e-4, "internal time step; communication steps must be whole multiples of it",
        lower=0.0, lower_open=True, scenario="internal_step", fmu="h", models=ALL_MODELS, fmu_range=(H_MIN, H_MAX)),
@@ -347,10 +377,13 @@ STRUCTURAL: tuple = (
     _p("structure.n_nodes", "1", 97, f"number of FE nodes = 1 + the sum of section.elements (the size of "
        f"node_speed, 2 .. {MAX_NODES})", lower=2, upper=MAX_NODES, fmu="n_nodes", models=("DrillString",),
        fmu_range=(2, MAX_NODES)),
+    _p("structure.n_stations", "1", 0, f"number of survey stations (the size of the survey arrays, 0 .. "
+       f"{SURVEY_STATIONS}; 0: no survey, the well is the profile well.kickoff_depth ...)", lower=0,
+       upper=SURVEY_STATIONS, fmu="n_stations", models=("DrillString",), fmu_range=(0, SURVEY_STATIONS)),
 )
-ARRAY_DIMENSIONS = {"section": "n_sections", "node_speed": "n_nodes"}   # FMI 3.0 array (prefix) -> its size
+ARRAY_DIMENSIONS = {"section": "n_sections", "node_speed": "n_nodes", "survey": "n_stations"}   # FMI 3.0 array (prefix) -> its size
 
-BY_NAME = {p.name: p for p in SCHEMA + INPUTS + STRUCTURAL}
+BY_NAME = {p.name: p for p in SCHEMA + INPUTS + STRUCTURAL + SURVEY_ARRAYS}
 
 
 def parameter(name: str) -> Parameter:
@@ -496,7 +529,7 @@ def fmu_kind(p: Parameter) -> type:
     """The FMI type of a parameter: bool (Boolean), int (Integer) or float (Real)."""
     if p.fmu_codes:
         return type(p.fmu_codes[0])
-    return type(p.default) if isinstance(p.default, (bool, int)) else float
+    return type(p.default) if isinstance(p.default, (bool, int, str)) else float
 
 
 def fmu_description(p: Parameter) -> str:

@@ -188,6 +188,18 @@ static int is_parameter(const char *name)
     return 0;
 }
 
+/* 1 when name is (a part of) the String parameter: "well.survey: station 3 md" */
+static int is_string(const char *name)
+{
+#ifdef MV_STRING_VR
+    const char *s = MV_VARS[MV_VR_INDEX[MV_STRING_VR]].name;
+    return strncmp(name, s, strlen(s)) == 0;
+#else
+    (void)name;
+    return 0;
+#endif
+}
+
 /* A refusal of the core that names a derived quantity (an assembled matrix entry, a Table 3 inertia, the
  * iteration matrix): find the parameter responsible by building the model again with one parameter at a time
  * back at its default (error path only).  Logs the refusal naming that parameter and its value. */
@@ -197,7 +209,8 @@ static void build_error(ds_inst *inst, const char *function, const char *what, c
     const char *var = model_variable(e->variable);
     double *trial;
     int i;
-    if (!var || !var[0] || is_parameter(var) || !(trial = (double *)malloc(MV_N_VALUES * sizeof(double)))) {
+    if (!var || !var[0] || is_parameter(var) || is_string(var) ||
+        !(trial = (double *)malloc(MV_N_VALUES * sizeof(double)))) {
         core_error(inst, function, what, e);
         return;
     }
@@ -309,6 +322,7 @@ void dsi_free(ds_inst *inst)
     free(inst->val);
     free(inst->built);
     free(inst->name);
+    free(inst->text);
     free(inst);
 }
 
@@ -419,6 +433,8 @@ int dsi_reset(ds_inst *inst, const char *function)
     (void)function;
     drop_model(inst);
     set_starts(inst->val);
+    free(inst->text);
+    inst->text = NULL;
     memset(inst->built, 0, MV_N_VALUES * sizeof(double));
     inst->t0 = 0.0;
     inst->n = 0;
@@ -431,8 +447,8 @@ int dsi_reset(ds_inst *inst, const char *function)
 
 /* ------------------------------------------------------------------------------------------ variables */
 
-static const char *const TYPE_NAME[] = {"Real", "Integer", "Boolean", "UInt64"};
-static const char *const TYPE_NAME3[] = {"Float64", "Int32", "Boolean", "UInt64"};
+static const char *const TYPE_NAME[] = {"Real", "Integer", "Boolean", "UInt64", "String"};
+static const char *const TYPE_NAME3[] = {"Float64", "Int32", "Boolean", "UInt64", "String"};
 static const char *const CAUSALITY_NAME[] = {"parameter", "calculatedParameter", "input", "output", "constant",
                                              "independent", "structuralParameter"};
 
@@ -513,6 +529,79 @@ int dsi_check_set(ds_inst *inst, const char *function, const mv_var *v, size_t e
         return DSI_ERROR;
     }
     return DSI_OK;
+}
+
+/* a copy of text (NULL: out of memory) */
+static char *copy_text(const char *text)
+{
+    char *c = (char *)malloc(strlen(text) + 1);
+    if (c) strcpy(c, text);
+    return c;
+}
+
+int dsi_set_strings(ds_inst *inst, const char *function, const unsigned *vr, size_t n, const char *const *value)
+{
+#ifdef MV_STRING_VR
+    size_t i, slot, count;
+    double *scratch;
+    char *copy;
+    for (i = 0; i < n; i++) {
+        const mv_var *v = dsi_resolve(inst, function, vr[i], MV_STRING, &slot, &count);
+        if (!v) return DSI_ERROR;
+        if (!value[i]) {
+            dsi_error(inst, "%s: %s: value[%lu] is NULL", function, v->name, (unsigned long)i);
+            return DSI_ERROR;
+        }
+        if (inst->phase != PH_INSTANTIATED && inst->phase != PH_INIT) {
+            dsi_error(inst, "%s: %s: a fixed parameter can only be set before exitInitializationMode (use reset to "
+                      "start over)", function, v->name);
+            return DSI_ERROR;
+        }
+    }
+    if (!(scratch = (double *)malloc(MV_N_VALUES * sizeof(double)))) {
+        dsi_error(inst, "%s: out of memory", function);
+        return DSI_ERROR;
+    }
+    memcpy(scratch, inst->val, MV_N_VALUES * sizeof(double));
+    for (i = 0; i < n; i++) {   /* every value is read (and must be valid); the last one is taken */
+        ds_error e;
+        memset(&e, 0, sizeof e);
+        if (model_set_string(scratch, value[i], &e)) {
+            free(scratch);
+            core_error(inst, function, "value not taken", &e);
+            return DSI_ERROR;
+        }
+    }
+    if (!(copy = copy_text(value[n - 1]))) {
+        free(scratch);
+        dsi_error(inst, "%s: out of memory", function);
+        return DSI_ERROR;
+    }
+    memcpy(inst->val, scratch, MV_N_VALUES * sizeof(double));
+    free(scratch);
+    free(inst->text);
+    inst->text = copy;
+    return DSI_OK;
+#else
+    (void)value;
+    dsi_error(inst, "%s: value reference %u: %s has no String variables", function, n ? vr[0] : 0u, MV_MODEL_ID);
+    return DSI_ERROR;
+#endif
+}
+
+int dsi_get_strings(ds_inst *inst, const char *function, const unsigned *vr, size_t n, const char **value)
+{
+#ifdef MV_STRING_VR
+    size_t i, slot, count;
+    for (i = 0; i < n; i++)
+        if (!dsi_resolve(inst, function, vr[i], MV_STRING, &slot, &count)) return DSI_ERROR;
+    for (i = 0; i < n; i++) value[i] = inst->text ? inst->text : "";
+    return DSI_OK;
+#else
+    (void)value;
+    dsi_error(inst, "%s: value reference %u: %s has no String variables", function, n ? vr[0] : 0u, MV_MODEL_ID);
+    return DSI_ERROR;
+#endif
 }
 
 void dsi_refresh_arrays(ds_inst *inst)
@@ -663,7 +752,7 @@ int dsi_do_step(ds_inst *inst, const char *function, double t, double dt)
 
 #define STATE_MAGIC 0x4E41544956455354ULL   /* xor-ed with the token hash into the tag of every state */
 #define SER_MAGIC "DSNATFMU"
-#define SER_VERSION 1u
+#define SER_VERSION 2u   /* 2: the String parameter's text after the core part */
 
 /* An FMU state belongs to the instance that made it (get or deserialize): it stays in the instance's list until
  * the host frees it, and the instance frees the rest when it is freed.  A pointer that is not in the list is
@@ -681,6 +770,7 @@ struct dsi_state {
     int has_model;
     long core_n;
     double *core;
+    char *text;              /* the String parameter's value (NULL: its start value "") */
 };
 
 static uint64_t fnv1a(const unsigned char *p, size_t n, uint64_t h)
@@ -735,6 +825,7 @@ static void drop_state(ds_inst *inst, dsi_state *s)
         }
     s->tag = 0;
     free(s->core);
+    free(s->text);
     free(s);
 }
 
@@ -796,6 +887,15 @@ int dsi_get_state(ds_inst *inst, const char *function, void **state)
     } else if (!(s = new_state(inst, function, n))) {
         return DSI_ERROR;
     }
+    if (inst->text || s->text) {
+        char *text = inst->text ? copy_text(inst->text) : NULL;
+        if (inst->text && !text) {
+            dsi_error(inst, "%s: out of memory", function);
+            return DSI_ERROR;
+        }
+        free(s->text);
+        s->text = text;
+    }
     dsi_before_get(inst);
     dsi_refresh_arrays(inst);
     s->phase = inst->phase;
@@ -817,7 +917,7 @@ static int same_parameters(const double *a, const double *b)
         if (MV_IS_PARAMETER(v->causality) && memcmp(&a[v->vr], &b[v->vr], (size_t)v->count * sizeof(double)))
             return 0;
     }
-    return 1;
+    return memcmp(&a[MV_N_VISIBLE], &b[MV_N_VISIBLE], (size_t)(MV_N_VALUES - MV_N_VISIBLE) * sizeof(double)) == 0;
 }
 
 static int refuse_state(ds_inst *inst, const char *function, const char *field, double value, const char *why)
@@ -898,7 +998,12 @@ static int set_core(ds_inst *inst, const char *function, ds_model *m, const dsi_
 /* apply a state: atomic, every check and allocation before the instance changes */
 static int apply_state(ds_inst *inst, const char *function, const dsi_state *s)
 {
+    char *text = NULL;
     if (check_state(inst, function, s)) return DSI_ERROR;
+    if (s->text && !(text = copy_text(s->text))) {
+        dsi_error(inst, "%s: out of memory", function);
+        return DSI_ERROR;
+    }
     if (s->has_model) {
         int reuse = inst->m && same_parameters(s->val, inst->built) && s->core_n == inst->state_n &&
                     inst->t0 == s->t0;
@@ -907,18 +1012,25 @@ static int apply_state(ds_inst *inst, const char *function, const dsi_state *s)
         memset(&e, 0, sizeof e);
         if (!reuse && !(m = model_new(s->val, s->t0, &e))) {
             build_error(inst, function, "FMU state rejected: its parameters are refused", s->val, s->t0, &e);
+            free(text);
             return DSI_ERROR;
         }
         if (set_core(inst, function, m, s)) {
             if (!reuse) model_free(m);
+            free(text);
             return DSI_ERROR;
         }
-        if (!reuse && install_model(inst, function, m)) return DSI_ERROR;
+        if (!reuse && install_model(inst, function, m)) {
+            free(text);
+            return DSI_ERROR;
+        }
         memcpy(inst->built, s->val, MV_N_VALUES * sizeof(double));
     } else {
         drop_model(inst);
     }
     memcpy(inst->val, s->val, MV_N_VALUES * sizeof(double));
+    free(inst->text);
+    inst->text = text;
     inst->phase = s->phase;
     inst->t0 = s->t0;
     inst->n = s->n;
@@ -952,12 +1064,13 @@ int dsi_free_state(ds_inst *inst, const char *function, void **state)
 /* serialized layout (little-endian host order, x86-64 / win64):
  *   "DSNATFMU" | u32 version | u32 fmi | u32 n_values | u32 has_model | u64 token hash | u64 total size |
  *   i32 phase | i32 0 | f64 t0 | i64 n | f64 host_next | f64 val[n_values] | i64 core_n | f64 core[core_n] |
- *   u64 FNV-1a checksum of everything before it */
+ *   u64 text_n | text[text_n] (the String parameter's value, no NUL) | u64 FNV-1a checksum of everything before it */
 #define SER_HEAD (8 + 4 * 4 + 8 + 8 + 4 * 2 + 8 + 8 + 8)
 
 static size_t ser_size(const dsi_state *s)
 {
-    return SER_HEAD + 8 * (size_t)MV_N_VALUES + 8 + 8 * (size_t)(s->has_model ? s->core_n : 0) + 8;
+    return SER_HEAD + 8 * (size_t)MV_N_VALUES + 8 + 8 * (size_t)(s->has_model ? s->core_n : 0) + 8 +
+           (s->text ? strlen(s->text) : 0) + 8;
 }
 
 int dsi_serialized_size(ds_inst *inst, const char *function, const void *state, size_t *size)
@@ -983,6 +1096,7 @@ int dsi_serialize(ds_inst *inst, const char *function, const void *state, unsign
     uint64_t th = token_hash(), total, sum;
     int32_t phase, zero = 0;
     int64_t n, cn;
+    uint64_t tn;
     size_t need;
     if (!s) return DSI_ERROR;
     need = ser_size(s);
@@ -1021,6 +1135,12 @@ int dsi_serialize(ds_inst *inst, const char *function, const void *state, unsign
         memcpy(p, s->core, 8 * (size_t)cn);
         p += 8 * (size_t)cn;
     }
+    tn = s->text ? strlen(s->text) : 0;
+    PUT(p, tn);
+    if (tn) {
+        memcpy(p, s->text, (size_t)tn);
+        p += tn;
+    }
     sum = fnv1a(buf, (size_t)(p - buf), FNV0);
     PUT(p, sum);
     return DSI_OK;   /* only `need` bytes written, whatever the buffer's size */
@@ -1051,7 +1171,7 @@ static int check_envelope(ds_inst *inst, const char *function, const unsigned ch
                   function, fmi, nv, MV_MODEL_ID, inst->fmi, MV_N_VALUES);
         return DSI_ERROR;
     }
-    if (*total > size || *total < SER_HEAD + 8 * (uint64_t)MV_N_VALUES + 16) {
+    if (*total > size || *total < SER_HEAD + 8 * (uint64_t)MV_N_VALUES + 24) {
         dsi_error(inst, "%s: serialized state truncated: size = %lu bytes, the state has %lu", function,
                   (unsigned long)size, (unsigned long)*total);
         return DSI_ERROR;
@@ -1071,6 +1191,8 @@ int dsi_deserialize(ds_inst *inst, const char *function, const unsigned char *bu
     uint64_t total;
     int32_t phase, zero;
     int64_t n, cn;
+    uint64_t tn = 0;
+    char *text = NULL;
     dsi_state tmp, *s;
     if (!buf || !state) {
         dsi_error(inst, "%s: %s is NULL", function, buf ? "FMUstate pointer" : "serializedState");
@@ -1088,7 +1210,11 @@ int dsi_deserialize(ds_inst *inst, const char *function, const unsigned char *bu
     memcpy(tmp.val, p, 8 * (size_t)MV_N_VALUES);
     p += 8 * (size_t)MV_N_VALUES;
     GET(p, cn);
-    if (zero != 0 || cn < 0 || hm > 1 || (!hm && cn) || (uint64_t)(p - buf) + 8 * (uint64_t)cn + 8 != total) {
+    if (cn >= 0 && (uint64_t)cn <= total / 8 && (uint64_t)(p - buf) + 8 * (uint64_t)cn + 16 <= total)
+        memcpy(&tn, p + 8 * cn, 8);
+    if (zero != 0 || cn < 0 || hm > 1 || (!hm && cn) || tn > total ||
+        (uint64_t)(p - buf) + 8 * (uint64_t)cn + 8 + tn + 8 != total ||
+        memchr(p + 8 * cn + 8, 0, (size_t)tn)) {
         dsi_error(inst, "%s: serialized state inconsistent (%lld core values in %lu bytes)", function,
                   (long long)cn, (unsigned long)total);
         return DSI_ERROR;
@@ -1097,8 +1223,20 @@ int dsi_deserialize(ds_inst *inst, const char *function, const unsigned char *bu
     tmp.n = n;
     tmp.has_model = (int)hm;
     if (check_state(inst, function, &tmp)) return DSI_ERROR;   /* the core part is checked when it is set */
-    if (!(s = new_state(inst, function, (long)cn))) return DSI_ERROR;
+    if (tn && !(text = (char *)malloc((size_t)tn + 1))) {
+        dsi_error(inst, "%s: out of memory", function);
+        return DSI_ERROR;
+    }
+    if (!(s = new_state(inst, function, (long)cn))) {
+        free(text);
+        return DSI_ERROR;
+    }
     if (cn) memcpy(s->core, p, 8 * (size_t)cn);
+    if (tn) {
+        memcpy(text, p + 8 * cn + 8, (size_t)tn);
+        text[tn] = 0;
+        s->text = text;
+    }
     s->phase = tmp.phase;
     s->t0 = tmp.t0;
     s->n = tmp.n;

@@ -49,6 +49,7 @@ typedef struct ds_inst {
     long state_n;
     int stale;                   /* array outputs not yet written after the last step */
     struct dsi_state *states;    /* FMU states made by this instance and not freed yet (freed with it) */
+    char *text;                  /* the String parameter's value (MV_STRING_VR), NULL: its start value "" */
 } ds_inst;
 
 ds_inst *dsi_new(int fmi, const char *name, const char *token, dsi_log_fn log, void *cb_logger, void *cb_env,
@@ -77,6 +78,11 @@ const mv_var *dsi_resolve(ds_inst *inst, const char *function, unsigned vr, int 
 int dsi_check_set(ds_inst *inst, const char *function, const mv_var *var, size_t element, double value);
 void dsi_before_get(ds_inst *inst);
 void dsi_refresh_arrays(ds_inst *inst);   /* write the array outputs (node speeds) after a step, on demand */
+
+/* the String parameter (FMI 2.0 DrillString's well.survey): set checks every value (the model reads the text into
+ * value slots, model_set_string) and takes all or none; get gives the text (valid until the next set) */
+int dsi_set_strings(ds_inst *inst, const char *function, const unsigned *vr, size_t n, const char *const *value);
+int dsi_get_strings(ds_inst *inst, const char *function, const unsigned *vr, size_t n, const char **value);
 
 int dsi_do_step(ds_inst *inst, const char *function, double t, double dt);
 

@@ -204,14 +204,13 @@ FMI2_Export fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference v
                                      fmi2String value[])
 {
     GUARD("fmi2GetString");
-    (void)value;
     if (nvr == 0) return fmi2OK;
-    if (!vr) {
-        dsi_error(INST, "%s: vr is NULL with nvr = %lu", function, (unsigned long)nvr);
+    if (!vr || !value) {
+        dsi_error(INST, "%s: %s is NULL with nvr = %lu", function, vr ? "value" : "vr", (unsigned long)nvr);
         return fmi2Error;
     }
-    dsi_error(INST, "%s: value reference %u: %s has no String variables", function, vr[0], DSI_MODEL_ID);
-    return fmi2Error;
+    if (dsi_check_phase(INST, function, PHB(PH_INIT) | PHB(PH_STEP) | PHB(PH_TERMINATED))) return fmi2Error;
+    return st(dsi_get_strings(INST, function, vr, nvr, value));
 }
 
 FMI2_Export fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -239,14 +238,12 @@ FMI2_Export fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference v
                                      const fmi2String value[])
 {
     GUARD("fmi2SetString");
-    (void)value;
     if (nvr == 0) return fmi2OK;
-    if (!vr) {
-        dsi_error(INST, "%s: vr is NULL with nvr = %lu", function, (unsigned long)nvr);
+    if (!vr || !value) {
+        dsi_error(INST, "%s: %s is NULL with nvr = %lu", function, vr ? "value" : "vr", (unsigned long)nvr);
         return fmi2Error;
     }
-    dsi_error(INST, "%s: value reference %u: %s has no String variables", function, vr[0], DSI_MODEL_ID);
-    return fmi2Error;
+    return st(dsi_set_strings(INST, function, vr, nvr, value));
 }
 
 /* ---------------------------------------------------------------------------------------- FMU state */

@@ -17,7 +17,8 @@
 
 #include "dscore.h"
 
-enum { MV_REAL = 0, MV_INTEGER = 1, MV_BOOLEAN = 2, MV_UINT64 = 3 };   /* UInt64: FMI 3.0 structural parameters */
+enum { MV_REAL = 0, MV_INTEGER = 1, MV_BOOLEAN = 2, MV_UINT64 = 3, MV_STRING = 4 };   /* UInt64: FMI 3.0 structural
+                                                                            * parameters; String: FMI 2.0 well.survey */
 enum { MV_PARAMETER = 0, MV_CALCULATED = 1, MV_INPUT = 2, MV_OUTPUT = 3, MV_CONSTANT = 4, MV_INDEPENDENT = 5,
        MV_STRUCTURAL = 6 };
 #define MV_IS_PARAMETER(c) ((c) == MV_PARAMETER || (c) == MV_STRUCTURAL)
@@ -61,5 +62,8 @@ long model_state_size(const ds_model *m);
 void model_state_get(const ds_model *m, double *out);
 int model_state_set(ds_model *m, const double *in, ds_error *e);   /* atomic: refused -> unchanged */
 double model_state_steps(const ds_model *m, const double *in);   /* the step count a state vector holds */
+/* a model with a String parameter (MV_STRING_VR in model_variables.h): read its text into the value slots after the
+ * variables' (VS_survey ..) of val; DS_ERR with e filled (val unchanged) when the text is refused */
+int model_set_string(double *val, const char *text, ds_error *e);
 
 #endif

@@ -64,10 +64,10 @@ int model_state_finite(const ds_model *m)
 long model_state_size(const ds_model *m) { return ds_state_size(m->st); }
 void model_state_get(const ds_model *m, double *out) { ds_state_get(m->st, out); }
 
-/* the core's state is [u (n_free), v (n_free), scalars (DS_N_SCALARS)] (dscore.h) */
+/* the core's state is [u (n_free), v (n_free), scalars (DS_N_SCALARS), contact scalars of a well] (dscore.h) */
 double model_state_steps(const ds_model *m, const double *in)
 {
-    return in[ds_state_size(m->st) - DS_N_SCALARS + DS_I_N];
+    return in[2 * ds_n_free(m->st) + DS_I_N];
 }
 
 int model_state_set(ds_model *m, const double *in, ds_error *e)

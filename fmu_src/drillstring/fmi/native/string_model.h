@@ -31,6 +31,12 @@ void model_scalar_outputs(const ds_model *m, double *val)
     val[VR_twist] = ds_twist(st);
     val[VR_bit_mode] = (double)ds_bit_mode(st);
     val[VR_energy_dissipated] = ds_dissipated(st);
+#ifdef VR_hook_load
+    val[VR_hook_load] = ds_is_modal(st) ? m->hook0 - ds_state_data((ds_stepper *)st)[2 * ds_n_free(st) + DS_I_WOB]
+                                        : ds_hook_load(st);
+    val[VR_contact_torque] = ds_contact_torque(st);
+    val[VR_stuck_contact_nodes] = (double)ds_stuck_contact_nodes(st);
+#endif
 #ifdef DS_SENSORS
     {
         int k;

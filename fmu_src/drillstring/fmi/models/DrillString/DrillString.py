@@ -2,8 +2,9 @@
 
 Inputs rotary_speed [rad/s] and wob [N]; parameters: the string as section slots section[k].* (k = 1 .. 8; a
 slot of length 0 is unused) with their element counts, and the virtual sensors' depths sensor[k].depth; outputs
-at the bit, at the surface and sensor[k].speed / sensor[k].torque (they do not depend on the mesh).  Changing
-the string or the mesh needs no rebuild.
+at the bit, at the surface and sensor[k].speed / sensor[k].torque (they do not depend on the mesh).  The well:
+the hole and the profile well.*, or the survey text well.survey; outputs hook_load, contact_torque,
+stuck_contact_nodes.  Changing the string, the mesh or the well needs no rebuild.
 """
 
 from pythonfmu import DefaultExperiment
@@ -12,7 +13,7 @@ from pythonfmu import DefaultExperiment
 # CoreSlave is therefore imported under that name.  build_fmu.py renames the module per build.
 from fmi_plumbing import CoreSlave as Fmi2Slave
 from fmi_plumbing import (bit_friction, check_sensors, declare_inputs, declare_parameters, declare_string_outputs,
-                          sensor_depths, string_geometry)
+                          sensor_depths, string_geometry, string_well, survey_error)
 
 
 class DrillString(Fmi2Slave):
@@ -42,9 +43,13 @@ class DrillString(Fmi2Slave):
         else:
             damping = Rayleigh(p["rayleigh_alpha"], p["rayleigh_beta"])
         system = fe_system(geometry, damping, mass="lumped" if p["lumped_mass"] else "consistent")
-        stepper = Stepper(system, bit_friction("DrillString", p), h=p["h"])
+        contact = string_well(p).contact(geometry)
+        stepper = Stepper(system, bit_friction("DrillString", p), h=p["h"], contact=contact)
         check_sensors(stepper, sensor_depths(p))
         return stepper
+
+    def string_error(self, name, value):
+        return survey_error(value) if name == "well.survey" else None
 
     def advance(self, stepper, n, u):
         stepper.advance(n, u["rotary_speed"], u["wob"])

@@ -1,14 +1,18 @@
 /* DrillString: the paper's finite-element drill string as a native FMU, its string given as section slots.
  * Glue only: parameters and inputs -> dscore (section slots, FE assembly, Rayleigh damping, stepper, virtual
- * sensors); no model equation lives here (see readme.md).  The string and the mesh are parameters: FMI 2.0 has
- * the slots section[k].* (a slot of length 0 is unused), FMI 3.0 the arrays section.* of n_sections entries
- * (structural parameter) and node_speed of n_nodes entries. */
+ * sensors, the well: ds_well); no model equation lives here (see readme.md).  The string and the mesh are
+ * parameters: FMI 2.0 has the slots section[k].* (a slot of length 0 is unused), FMI 3.0 the arrays section.* of
+ * n_sections entries (structural parameter) and node_speed of n_nodes entries.  The well: the hole and the profile
+ * well.*, or survey stations: FMI 2.0 the text well.survey (read at fmi2SetString into the value slots VS_survey),
+ * FMI 3.0 the arrays survey.* of n_stations entries (0: the profile). */
+#include <math.h>
 #include <stdio.h>
 
 #include "model_variables.h"
 
 #define DS_SENSORS N_sensor_depth
-#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS];
+#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS]; double hook0;   /* hook0: the modal form's hook load at wob 0 */
+#include "ds_well.h"
 #include "string_model.h"
 
 #ifndef DS_MODAL
@@ -77,6 +81,154 @@ static int string_sensors(ds_model *m, const double *val, ds_error *e)
     return DS_OK;
 }
 
+/* a core error on the survey stations as this FMU names them: FMI 2.0 "well.survey: station k md" (k 1-based),
+ * FMI 3.0 "survey.md[k]" (the array element, 1-based) and "n_stations" for too few stations */
+static void survey_variable(ds_error *e)
+{
+    char field[32], name[64];
+    unsigned k;
+    if (strncmp(e->variable, "survey", 6) != 0) return;
+    if (sscanf(e->variable, "survey.%31[a-z][%u]", field, &k) == 2) {
+#ifdef VS_survey
+        snprintf(name, sizeof name, "well.survey: station %u %s", k + 1, field);
+#else
+        snprintf(name, sizeof name, "survey.%s[%u]", field, k + 1);
+#endif
+    } else {
+#ifdef VS_survey
+        snprintf(name, sizeof name, "well.survey: %s", strcmp(e->variable, "survey") == 0 ? "stations" : e->variable);
+#else
+        snprintf(name, sizeof name, "%s", strcmp(e->variable, "survey") == 0 ? "n_stations" : e->variable);
+#endif
+    }
+    snprintf(e->variable, sizeof e->variable, "%s", name);
+}
+
+#ifdef VS_survey
+/* an empty text (blanks only): no survey, the profile */
+static int blank(const char *text)
+{
+    for (; *text; text++)
+        if (*text != ' ' && *text != '\t' && *text != '\r' && *text != '\n') return 0;
+    return 1;
+}
+
+int model_set_string(double *val, const char *text, ds_error *e)
+{
+    double st[3 * DSI_SURVEY_STATIONS];
+    int n = 0, k;
+    if (!blank(text) &&
+        ds_well_parse_survey(text, DSI_SURVEY_STATIONS, st, st + DSI_SURVEY_STATIONS, st + 2 * DSI_SURVEY_STATIONS, &n,
+                             e)) {
+        if (strcmp(e->variable, "survey") == 0 && e->value > DSI_SURVEY_STATIONS)
+            snprintf(e->message, sizeof e->message, "more than %d stations (the FMU's limit)", DSI_SURVEY_STATIONS);
+        survey_variable(e);
+        if (strncmp(e->variable, "well.survey", 11) != 0) {   /* survey line k */
+            char name[64];
+            snprintf(name, sizeof name, "well.survey: %s", e->variable);
+            snprintf(e->variable, sizeof e->variable, "%s", name);
+        }
+        return DS_ERR;
+    }
+    val[VS_survey] = (double)n;
+    for (k = 0; k < DSI_SURVEY_STATIONS; k++) {   /* unused slots 0: equal texts give equal values */
+        val[VS_survey + 1 + k] = k < n ? st[k] : 0.0;
+        val[VS_survey + 1 + DSI_SURVEY_STATIONS + k] = k < n ? st[DSI_SURVEY_STATIONS + k] : 0.0;
+        val[VS_survey + 1 + 2 * DSI_SURVEY_STATIONS + k] = k < n ? st[2 * DSI_SURVEY_STATIONS + k] : 0.0;
+    }
+    return DS_OK;
+}
+#endif
+
+/* the survey stations in val (FMI 2.0: those of the text well.survey; FMI 3.0: the arrays survey.*): their number
+ * (0: none, the profile), or -1 with e filled */
+static int well_stations(const double *val, const double **md, const double **inc, const double **azi, ds_error *e)
+{
+#ifdef VS_survey
+    double n = val[VS_survey];
+    *md = &val[VS_survey + 1];
+#else
+    double n = val[VR_n_stations];
+    *md = &val[VR_survey_md];
+#endif
+    *inc = *md + DSI_SURVEY_STATIONS;
+    *azi = *inc + DSI_SURVEY_STATIONS;
+    if (!(n >= 0.0 && n <= DSI_SURVEY_STATIONS && n == floor(n)))   /* a state's values (a set checks them) */
+        return refuse(e, "n_stations", n, "the number of survey stations must be a whole number 0 .. the limit");
+    return (int)n;
+}
+
+#ifdef VS_survey
+#define SURVEY_NAME "well.survey"
+#else
+#define SURVEY_NAME "n_stations"
+#endif
+
+#if DS_MODAL
+/* the modal form takes no wall contact (ds_stepper_set_well): a vertical well only, whose hook load is the buoyed
+ * weight less the wob (hook0 - wob, hook0 from ds_well_forces at wob 0; model_scalar_outputs) */
+static int modal_well(ds_model *m, const ds_well *w, int n, int n_stations, ds_error *e)
+{
+    double *t = (double *)malloc((2 * (size_t)n) * sizeof(double));
+    int i, bad;
+    for (i = 0; i < n; i++)
+        if (w->inclination[i] != 0.0)
+            return refuse(e, n_stations ? SURVEY_NAME : "well.hold_inclination", w->inclination[i],
+                          "the modal form (build option form = modal) takes a vertical well only (build the "
+                          "tridiagonal form for a deviated well)");
+    if (!t) return refuse(e, "n_nodes", n, "out of memory");
+    bad = ds_well_forces(w, n, 0.0, t, t + n, e);
+    m->hook0 = t[0];
+    free(t);
+    return bad;
+}
+#endif
+
+/* the well into the stepper (ds_well_string, ds_stepper_set_well); DS_ERR with e naming the FMU variable */
+static int string_well(ds_model *m, const ds_section *s, int n_sec, const double *val, ds_error *e)
+{
+    ds_hole hole = {val[VR_well_mud_density], val[VR_well_shoe_depth], val[VR_well_mu_static_cased],
+                    val[VR_well_mu_kinetic_cased], val[VR_well_mu_static_open], val[VR_well_mu_kinetic_open]};
+    ds_well_profile prof = {val[VR_well_kickoff_depth], val[VR_well_build_rate], val[VR_well_hold_inclination],
+                            val[VR_well_azimuth], val[VR_well_drop_depth], val[VR_well_drop_rate],
+                            val[VR_well_final_inclination]};
+    double pmd[DS_PROFILE_STATIONS], pinc[DS_PROFILE_STATIONS], pazi[DS_PROFILE_STATIONS], contact[N_section_length];
+    double length = 0.0, *a;
+    const double *md, *inc, *azi;
+    int k, bad, n = ds_fe_n_nodes(s, n_sec), ns = well_stations(val, &md, &inc, &azi, e);
+    ds_well w;
+    if (ns < 0) return DS_ERR;
+    for (k = 0; k < n_sec; k++) {
+        length += s[k].length;   /* in the order of the Python core's StringGeometry.length */
+        contact[k] = val[VR_section_contact_diameter + k];
+    }
+    if (ns == 0) {
+        if (ds_well_profile_stations(&prof, length, pmd, pinc, pazi, &ns, e)) return DS_ERR;
+        md = pmd;
+        inc = pinc;
+        azi = pazi;
+    }
+    if (!(a = (double *)malloc((6 * (size_t)n) * sizeof(double)))) return refuse(e, "n_nodes", n, "out of memory");
+    bad = ds_well_string(s, n_sec, contact, &hole, ns, md, inc, azi, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n,
+                         a + 5 * n, e);
+    if (!bad) {
+        w.inclination = a;
+        w.azimuth = a + n;
+        w.weight = a + 2 * n;
+        w.radius = a + 3 * n;
+        w.mu_static = a + 4 * n;
+        w.mu_kinetic = a + 5 * n;
+#if DS_MODAL
+        bad = modal_well(m, &w, n, ns, e);
+#else
+        bad = ds_stepper_set_well(m->st, &w, e);   /* copies the arrays */
+#endif
+    }
+    free(a);
+    if (bad) survey_variable(e);
+    return bad;
+}
+
 ds_model *model_new(const double *val, double t0, ds_error *e)
 {
     ds_section s[N_section_length];
@@ -116,7 +268,7 @@ ds_model *model_new(const double *val, double t0, ds_error *e)
     opt.modal = DS_MODAL;   /* build option form = "modal": the core's modal form of the same trapezoidal scheme */
     m = model_wrap(m, ds_stepper_new_opt(&c, &fr, NULL, m->h, t0, &opt, e));   /* the stepper copies the chain */
     free(mem);
-    if (m && string_sensors(m, val, e)) {
+    if (m && (string_well(m, s, n_sec, val, e) || string_sensors(m, val, e))) {
         model_free(m);
         return NULL;
     }
