@@ -68,7 +68,7 @@ class Fmu:
         return self.vars[name].valueReference
 
     def set(self, **values):
-        """Set variables by name (Real, Integer or Boolean); returns the worst status."""
+        """Set variables by name (Real, Integer, Boolean or String); returns the worst status."""
         worst = OK
         for name, value in values.items():
             v = self.vars[name]
@@ -77,7 +77,7 @@ class Fmu:
 
     def _setter(self, kind):
         return {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
-                "Boolean": self.slave.setBoolean}[kind]
+                "Boolean": self.slave.setBoolean, "String": self.slave.setString}[kind]
 
     def get(self, *names):
         out = []
@@ -87,6 +87,8 @@ class Fmu:
                 out.append(self.slave.getReal([v.valueReference])[0])
             elif v.type == "Integer":
                 out.append(self.slave.getInteger([v.valueReference])[0])
+            elif v.type == "String":
+                out.append(self.slave.getString([v.valueReference])[0].decode())
             else:
                 out.append(self.slave.getBoolean([v.valueReference])[0])
         return out[0] if len(out) == 1 else out

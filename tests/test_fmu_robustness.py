@@ -17,9 +17,11 @@ from test_fmu_lib import ERROR, FATAL, OK, Fmu, built_fmus
 # the plumbing modules import each other by top-level names (the build renames them per FMU)
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_src" / "drillstring" / "fmi"))
 import plumbing_state  # noqa: E402  (the state codec: pure, no core import)
+
 from plumbing_grid import MAX_STEPS  # noqa: E402
 
 H = 5e-4
+TAIL = K.N_SCALARS + K.N_CONTACT   # the scalars at the end of a DrillString core state (it always carries its well)
 OMS_STEP = 0.0009999999863197218  # OMSimulator's last step of a 30 s run at 1 ms
 MODELS = ("DrillString", "DrillStringLumped", "TopDrive")
 INPUTS = {"DrillString": dict(rotary_speed=5.0, wob=40e3), "DrillStringLumped": dict(rotary_speed=5.0, wob=40e3),
@@ -138,7 +140,7 @@ BAD_STATES = {
     "nan body": lambda s: s["core"].__setitem__(slice(None), np.nan),
     "missing parameter": lambda s: s["p"].pop("h"),
     "h negative": lambda s: s["p"].update(h=-1.0),
-    "mode nan": lambda s: s["core"].__setitem__(K.I_MODE - K.N_SCALARS, np.nan),
+    "mode nan": lambda s: s["core"].__setitem__(K.I_MODE - TAIL, np.nan),
 }
 
 
@@ -157,11 +159,11 @@ def test_bad_state_is_an_error_and_leaves_the_instance_as_it_was(fmus, case):
 def _scalars(state, **values):
     """Set core scalars by their index name (K.I_<NAME>)."""
     for name, v in values.items():
-        state["core"][getattr(K, f"I_{name.upper()}") - K.N_SCALARS] = v
+        state["core"][getattr(K, f"I_{name.upper()}") - TAIL] = v
 
 
 def _angles(state, top, bit):
-    nf = (state["core"].size - K.N_SCALARS) // 2
+    nf = (state["core"].size - TAIL) // 2
     state["core"][0], state["core"][nf - 1] = top, bit
 
 

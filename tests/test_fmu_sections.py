@@ -1,7 +1,9 @@
-"""The pythonfmu DrillString FMU takes the string and its mesh as parameters (issue 17, item 1): the
-5-section, 300-element string of tests/native/test_native_sections.py runs in fmpy in the FMU built with the
+"""The pythonfmu DrillString FMU takes the string, its mesh and the well as parameters (issue 17, items 1-2):
+the 5-section, 300-element string of tests/native/test_native_sections.py runs in fmpy in the FMU built with the
 defaults (no rebuild) and equals the Python stepper on the same sections to 1e-12 of each output's peak (bit
-outputs and the virtual sensors); a gap in the slots is refused in one line naming the slot."""
+outputs and the virtual sensors), also in the 40-station survey of tests/native/test_native_well.py (the String
+well.survey; hook load, contact torque, stuck contact nodes); a gap in the slots is refused in one line naming
+the slot, a bad survey at fmi2SetString naming the station."""
 
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "native"))
 from test_fmu_lib import Fmu, build_fmu  # noqa: E402
 from test_native_equality import assert_same, python_reference  # noqa: E402
 from test_native_sections import DEPTHS, FIVE, slot_params  # noqa: E402
+from test_native_well import fmi2_params  # noqa: E402
 
 OUT = ("bit_speed", "bit_torque", "surface_torque", "twist", "energy_dissipated")
 K = len(DEPTHS)
@@ -81,3 +84,42 @@ def test_contact_diameter_goes_through_the_slots_and_back():
     slots[1]["contact_diameter"] = 0.2
     with pytest.raises(ParameterError, match=r"sections\[1\]\.contact_diameter"):
         slot_string(slots, MAX_NODES)
+
+
+WELL_OUT = OUT + ("hook_load", "contact_torque")
+
+
+def test_five_sections_in_a_surveyed_well_in_fmpy_equal_the_core(drillstring_fmu):
+    p = fmi2_params()
+    st, advance = python_reference("DrillString", p)
+    f = Fmu(drillstring_fmu)
+    try:
+        assert f.initialize(**p) == 0, f.errors()
+        assert f.get("well.survey") == p["well.survey"]
+        a, b, stuck = [], [], []
+        for k in range(600):
+            u = {"rotary_speed": 6.0 if k < 400 else -4.0, "wob": 40e3}
+            f.set(**u)
+            assert f.step(0.01) == 0, f.errors()
+            advance(20, u)
+            a.append(f.get_many(WELL_OUT))
+            b.append([getattr(st, {"energy_dissipated": "dissipated"}.get(q, q)) for q in WELL_OUT])
+            stuck.append((f.get("stuck_contact_nodes"), st.stuck_contact_nodes))
+        assert f.errors() == []
+    finally:
+        f.free()
+    a, b = np.array(a), np.array(b)
+    assert_same({q: a[:, i] for i, q in enumerate(WELL_OUT)}, {q: b[:, i] for i, q in enumerate(WELL_OUT)})
+    assert all(x == y for x, y in stuck) and max(x for x, _ in stuck) > 10
+    assert np.abs(a[:, WELL_OUT.index("contact_torque")]).max() > 1e3
+
+
+def test_bad_survey_refused_at_set_naming_the_station(drillstring_fmu):
+    f = Fmu(drillstring_fmu)
+    try:
+        assert f.set(**{"well.survey": "0 0 0\n1000 20 0\n900 30 0\n"}) != 0
+        errors = f.errors()
+        assert f.get("well.survey") == ""   # refused: not taken
+    finally:
+        f.free()
+    assert len(errors) == 1 and "well.survey: station 3 md = 900.0" in errors[0] and "must increase" in errors[0], errors

@@ -47,7 +47,8 @@ from plumbing_access import Access, _false, _izeros, _nothing, _zeros, guarded  
 from plumbing_grid import (MAX_STEPS, internal_steps, point_error, point_tolerance,  # noqa: E402, F401
                            start_time_error, stop_error, stop_time_error)
 from plumbing_groups import (bit_friction, check_sensors, declare_inputs, declare_parameters,  # noqa: E402, F401
-                             declare_string_outputs, sensor_depths, string_geometry, string_well, survey_error)
+                             declare_string_outputs, sensor_depths, string_geometry, string_well, survey_error,
+                             survey_text_error)
 from plumbing_lane import IO_INTEGER_OUTPUT, IO_REAL_INPUT, IO_REAL_OUTPUT, Inputs, Lane, loader_stop_time  # noqa: E402
 from plumbing_state import (INIT, INSTANTIATED, STEP, TERMINATED, from_bytes, has_model,  # noqa: E402
                             state_error, to_bytes)
@@ -219,7 +220,7 @@ class CoreSlave(Declarations, Access, _PythonFmuSlave):
 
     def describe(self, e: ParameterError) -> str:
         if e.field.startswith("survey"):   # the survey text's stations (DrillString's well.survey)
-            return f"well.survey: {e.field} = {num(e.value)}: {e.reason}"
+            return survey_text_error(e)
         return f"{self.variable_for(e.field)} = {num(e.value)}: {e.reason}"
 
     def _model_for(self, p, t0):

@@ -133,13 +133,27 @@ def string_well(p):
 
 
 def survey_error(text):
-    """Why a survey text is refused (None: empty, or stations the core reads), naming the line or station."""
+    """Why a survey text is refused (None: empty, or at most SURVEY_STATIONS stations the core reads), naming the
+    line or the station as the native FMUs do."""
     from drillstring.errors import ParameterError
+    from drillstring.model.parameters import SURVEY_STATIONS
     from drillstring.model.well import Survey
 
     try:
-        if text.strip():
-            Survey.from_text(text)
+        n = len(Survey.from_text(text).md) if text.strip() else 0
     except ParameterError as e:
-        return f"well.survey: {e.field} = {e.value!r}: {e.reason}"
+        return survey_text_error(e)
+    if n > SURVEY_STATIONS:
+        return f"well.survey: stations = {n}: more than {SURVEY_STATIONS} stations (the FMU's limit)"
     return None
+
+
+def survey_text_error(e):
+    """A core refusal of survey stations as DrillString names it: well.survey: station 3 md = 900.0: ..."""
+    import re
+
+    from plumbing_vars import num
+
+    m = re.match(r"survey\.(\w+)\[(\d+)\]$", e.field)
+    where = f"station {int(m.group(2)) + 1} {m.group(1)}" if m else "stations" if e.field == "survey" else e.field
+    return f"well.survey: {where} = {num(e.value)}: {e.reason}"
