@@ -252,11 +252,9 @@ def test_dict_loader_names_its_source():
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
 @pytest.mark.parametrize("engine", ["fmu", "core"])
 def test_shipped_scenarios_validate(path, engine):
-    if engine == "fmu" and "\n[well]" in path.read_text():
-        with pytest.raises(ScenarioError, match=r"well = .*engine = 'fmu': the FMUs take"):
-            load_scenario(path, engine=engine)   # the FMUs do not carry the well yet: refused by name
-        return
     sc = load_scenario(path, engine=engine)
+    if engine == "fmu" and "\n[well]" in path.read_text():   # the DrillString FMUs carry the well as parameters
+        assert all(c.well is not None and "well.survey" in c.fmu_parameters("DrillString") for c in sc.cases)
     assert sc.cases and sc.name == path.stem
     assert {c.friction_speed for c in sc.cases} == {"angular", "slip_rate"}   # both readings everywhere
     if engine == "fmu" and path.read_text().count("[[geometry.sections]]") > 2:

@@ -50,11 +50,30 @@ def test_a_contact_diameter_below_the_outer_diameter_is_refused_by_key():
     assert e.value.key == "geometry.sections[0].contact_diameter" and e.value.value == 0.1
 
 
-@pytest.mark.parametrize("extra", [{"scenario": {"name": "w", "engine": "fmu"}}, {"model": "lumped"}])
-def test_a_well_needs_the_core_engine_and_the_fe_model(extra):
+def test_a_well_needs_the_fe_model():
     with pytest.raises(ScenarioError) as e:
-        scenario_from_dict(dict(BASE, well=J, **extra))
+        scenario_from_dict(dict(BASE, well=J, model="lumped"))
     assert e.value.key == "well" and e.value.kind == "conflict"
+
+
+def test_the_fmu_engine_takes_the_well_as_fmu_parameters():
+    """engine = "fmu": the hole and the profile as well.*, a survey as the exact text well.survey (read back by the
+    core's parser, the stations are the scenario's to the bit); more stations than the FMUs take are refused."""
+    from drillstring.model.well import Survey
+
+    fmu = dict(BASE, scenario={"name": "w", "engine": "fmu"}, communication_step=0.01)
+    p = scenario_from_dict(dict(fmu, well=J)).cases[0].fmu_parameters("DrillString")
+    assert p["well.hold_inclination"] == 1.0 and p["well.shoe_depth"] == 800.0 and p["well.survey"] == ""
+    md, inc = [0.0, 700.0, 3000.0], [0.0, 0.1234567890123456, 1.0471975511965976]
+    survey = {"survey_md": md, "survey_inclination": inc, "survey_azimuth": [0.0, 0.3, 2.9e-5]}
+    p = scenario_from_dict(dict(fmu, well=survey)).cases[0].fmu_parameters("DrillString")
+    back = Survey.from_text(p["well.survey"])
+    assert list(back.md) == md and list(back.inclination) == inc and list(back.azimuth) == survey["survey_azimuth"]
+    many = {"survey_md": [10.0 * k for k in range(301)], "survey_inclination": [0.0] * 301,
+            "survey_azimuth": [0.0] * 301}
+    with pytest.raises(ScenarioError) as e:
+        scenario_from_dict(dict(fmu, well=many))
+    assert e.value.key == "well.survey_md" and "at most 200" in str(e.value)
 
 
 def test_the_core_engine_runs_the_string_in_the_well():

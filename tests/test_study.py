@@ -226,3 +226,31 @@ def test_fmu_engine_runs_a_three_section_string(fmu_root):
     assert len(b.run.distances) == 7 and list(b.run.distances) == list(a.run.distances)
     for p, q in zip(a.analysis["points"], b.analysis["points"]):
         assert q["mean"] == pytest.approx(p["mean"], rel=2e-3, abs=1e-6)
+
+
+@pytest.mark.parametrize("path", ["profile", "survey"])
+def test_fmu_engine_runs_the_deviated_well_as_the_core(fmu_root, path):
+    """scenarios/well_deviated_j60.toml (5 sections, J profile to 60 deg, wall contact) with the fmu engine,
+    shortened to 1.5 s at a constant 150 rpm: the DrillString FMU takes the well as parameters (the profile, or the
+    same path as survey stations: the exact survey text well.survey) and gives the core engine's run to 1e-12 of
+    each channel's peak (bit speed, surface torque, hook load, contact torque; stuck contact nodes exactly)."""
+    import tomllib
+
+    from drillstring.studies.scenario import scenario_from_dict
+
+    doc = tomllib.loads((ROOT / "scenarios" / "well_deviated_j60.toml").read_text())
+    doc.update(t_end=1.5, sample_rate=100.0, rotary_speed={"value": 15.708}, communication_step=0.01,
+               analysis={"statistics_window": [0.5, 1.5], "p2p_window": [0.5, 1.5], "steady_window": [0.5, 1.5]})
+    doc.pop("case")
+    if path == "survey":
+        core = scenario_from_dict(dict(doc, scenario={"engine": "core"}), "j60").cases[0]
+        s = core.well.survey(core.geometry.length)
+        doc["well"] = {k: v for k, v in doc["well"].items() if k in ("shoe_depth", "mud_density") or k.startswith("mu_")}
+        doc["well"].update(survey_md=list(s.md), survey_inclination=list(s.inclination), survey_azimuth=list(s.azimuth))
+    a, b = (study_mod.run_case(scenario_from_dict(dict(doc, scenario={"engine": e}), "j60").cases[0],
+                               fmu_root=fmu_root) for e in ("core", "fmu"))
+    assert a.ok and b.ok, (a.error, b.error)
+    for k in ("bit_speed", "surface_torque", "hook_load", "contact_torque", "stuck_contact_nodes"):
+        x, y = b.run.data[k], a.run.data[k]
+        assert x.shape == y.shape and np.abs(x - y).max() <= 1e-12 * max(np.abs(y).max(), 1e-300), k
+    assert a.run.data["contact_torque"][-1] > 1e3 and a.run.data["hook_load"][-1] > 0

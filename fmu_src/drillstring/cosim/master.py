@@ -108,7 +108,7 @@ def ensure_fmus(out_dir=None, rebuild: bool = False) -> dict:
         from fmpy import read_model_description
 
         md = read_model_description(str(paths["DrillString"]))
-        need = not any(v.name == "section[1].length" for v in md.modelVariables)
+        need = not any(v.name == "well.survey" for v in md.modelVariables)   # a build before the well
     if not need:
         here = core_digest(fmu_build.CORE_SRC)
         need = any(_embedded_digest(p) != here for p in paths.values())
@@ -537,8 +537,15 @@ def _string_positions(instance: Instance, parameters: dict) -> np.ndarray:
 
 def _string_record(name: str, instance: Instance):
     speeds = _speed_channels(instance)
-    rec = [(name, v) for v in ("bit_speed", "bit_torque", "surface_torque", "twist", "bit_mode")]
+    rec = [(name, v) for v in ("bit_speed", "bit_torque", "surface_torque", "twist", "bit_mode", *_well_channels(instance))]
     return rec + [(name, v) for v in speeds], speeds
+
+
+def _well_channels(instance: Instance) -> tuple:
+    """The well's outputs a string FMU has (DrillString: hook load, contact torque, stuck contact nodes)."""
+    from ..integrate.simulate import WELL_CHANNELS
+
+    return tuple(n for n in WELL_CHANNELS if n in instance.vars)
 
 
 def _to_run(data: np.ndarray, speed_channels, positions, extra=(), meta=None) -> Run:
@@ -580,7 +587,7 @@ def run_direct(fmu_path, parameters: dict | None = None, rotary_speed=None, wob=
                {("DrillString", "rotary_speed"): rotary_speed, ("DrillString", "wob"): wob},
                record, {r: r[1] for r in record}, step=step)
     data = m.run(t_end, sample_rate, csv_path=csv_path, progress=progress)
-    return _to_run(data, speeds, _string_positions(probe, parameters),
+    return _to_run(data, speeds, _string_positions(probe, parameters), extra=_well_channels(probe),
                    meta={"engine": "fmu", "fmu": str(fmu_path), "step": step, "log": m.log})
 
 
@@ -603,7 +610,8 @@ def run_coupled(string_fmu, topdrive_fmu, string_parameters: dict | None = None,
                {("TopDrive", "speed_setpoint"): speed_setpoint, ("DrillString", "wob"): wob},
                record, names, step=step, scheme=scheme, extrapolate=extrapolate)
     data = m.run(t_end, sample_rate, csv_path=csv_path, progress=progress)
-    run = _to_run(data, speeds, _string_positions(probe, sp), extra=("motor_torque", "setpoint_error"),
+    run = _to_run(data, speeds, _string_positions(probe, sp), extra=("motor_torque", "setpoint_error",
+                                                                     *_well_channels(probe)),
                   meta={"engine": "fmu", "step": step, "scheme": scheme, "extrapolate": extrapolate, "log": m.log})
     return run
 

@@ -152,8 +152,7 @@ def survey_text_error(e):
     """A core refusal of survey stations as DrillString names it: well.survey: station 3 md = 900.0: ..."""
     import re
 
-    from plumbing_vars import num
-
     m = re.match(r"survey\.(\w+)\[(\d+)\]$", e.field)
     where = f"station {int(m.group(2)) + 1} {m.group(1)}" if m else "stations" if e.field == "survey" else e.field
-    return f"well.survey: {where} = {num(e.value)}: {e.reason}"
+    value = repr(float(e.value)) if isinstance(e.value, float) else str(e.value)   # as plumbing_vars.num writes it
+    return f"well.survey: {where} = {value}: {e.reason}"

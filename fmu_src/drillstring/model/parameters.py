@@ -450,12 +450,13 @@ def sensor_depths(points_above_bit, length: float) -> list:
 
 
 def fmu_values(model: str, *, sections=(), friction=None, damping=None, lumped_mass: bool | None = None,
-               c_hat: float | None = None, topdrive=None, h: float | None = None, sensors=None) -> dict:
+               c_hat: float | None = None, topdrive=None, h: float | None = None, sensors=None, well=None) -> dict:
     """{FMU variable: value} of an FMU's parameters for core objects (a StringGeometry's sections, a
     BitRockFriction, a Rayleigh, a TopDriveParams, ...): the parameter mapping from the core to the FMUs.
     Rayleigh damping is passed as alpha and beta (damping_from_ratio = false); a top drive's gains in use
     as kp and ki with gains_from_mode telling whether they were given; ``sensors``: DrillString's sensor
-    depths (sensor 1 first, see sensor_depths)."""
+    depths (sensor 1 first, see sensor_depths); ``well``: DrillString's well (a model.well.Well: its hole, and its
+    profile or its survey as the text well.survey, see _well_value)."""
     out = {}
     for p in fmu_parameters(model):
         g, f = p.group, p.field
@@ -481,7 +482,25 @@ def fmu_values(model: str, *, sections=(), friction=None, damping=None, lumped_m
             out[p.fmu] = topdrive.kp is None and topdrive.ki is None
         elif p.name == "stepper.h" and h is not None:
             out[p.fmu] = h
+        elif g == "well" and well is not None:
+            out[p.fmu] = _well_value(well, f)
     return out
+
+
+def _well_value(well, field: str):
+    """The FMU value of a well field: the hole's, the profile's (a survey: the profile's defaults), the survey as its
+    exact text (a profile: "", no survey); ParameterError beyond SURVEY_STATIONS stations."""
+    from .well import Survey
+
+    survey = isinstance(well.path, Survey)
+    if field == "survey":
+        if survey and len(well.path.md) > SURVEY_STATIONS:
+            raise ParameterError("survey_md", len(well.path.md), f"at most {SURVEY_STATIONS} stations (the "
+                                 "DrillString FMUs' limit)")
+        return well.path.text() if survey else ""
+    if hasattr(well.hole, field):
+        return getattr(well.hole, field)
+    return default(f"well.{field}") if survey else getattr(well.path, field)
 
 
 def slot_index(p: Parameter) -> int:
@@ -596,7 +615,8 @@ def fmu_table(model: str) -> str:
     rows = ["| name | causality | unit | start | range (FMU min .. max) | meaning |", "|---|---|---|---|---|---|"]
     for p in fmu_inputs(model) + fmu_parameters(model):
         start = fmu_start(p)
-        s = "derived" if start is None else ("true" if start is True else "false" if start is False else _num(start))
+        s = "derived" if start is None else ("true" if start is True else "false" if start is False else
+                                             '""' if start == "" else _num(start))
         r = "" if p.fmu_range is None else f"{_num(p.fmu_range[0])} .. {_num(p.fmu_range[1])}"
         causality = "input" if p.group == "input" else "parameter"
         unit = (p.unit or "-") if fmu_kind(p) is float else "-"   # Integer and Boolean variables carry no unit

@@ -83,6 +83,12 @@ class Survey:
 
         return cls.from_text(Path(path).read_text())
 
+    def text(self) -> str:
+        """The stations as a survey text (:meth:`from_text`, the FMUs' well.survey) that reads back exactly: a units
+        line "units m rad rad", then md, inclination, azimuth per line in the shortest round-trip decimal form."""
+        return "units m rad rad\n" + "".join(f"{m!r} {i!r} {a!r}\n"
+                                               for m, i, a in zip(self.md, self.inclination, self.azimuth))
+
     @property
     def length(self) -> float:
         """Measured depth of the last station [m]."""

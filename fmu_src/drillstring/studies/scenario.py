@@ -117,7 +117,7 @@ Case keys (top level, in [[case]] tables, or as lists under [sweep])
     stiff_bandwidth    speed-loop bandwidth of the stiff tuning [rad/s] > 0 [20.0]
     bearing_damping    viscous loss of the top drive to ground [N.m.s/rad] >= 0 [0.0]
 
-  [well]               the well the string turns in (engine "core", model "fe") [none]: wall
+  [well]               the well the string turns in (model "fe") [none]: wall
                        contact at every interior node (core/README.md); the path is a profile or a survey
     mud_density        mud density [kg/m3] >= 0 (buoyancy 1 - rho_mud / rho) [1200.0]
     shoe_depth         measured depth of the casing shoe [m] >= 0 [0.0]
@@ -160,7 +160,8 @@ from ..errors import ParameterError
 from ..model.friction import BitRockFriction
 from ..model.geometry import Section, StringGeometry, paper_string
 from ..model.lumped import LumpedParameters, lumped_node_positions
-from ..model.parameters import SCHEMA, SECTION_SLOTS, SENSORS, check, default, fmu_values, scenario_key, sensor_depths
+from ..model.parameters import (SCHEMA, SECTION_SLOTS, SENSORS, SURVEY_STATIONS, check, default, fmu_values,
+                                scenario_key, sensor_depths)
 from ..model.profiles import Ramp, Table
 from ..model.topdrive import TopDriveParams
 from ..model.well import Hole, Profile, Survey, Well
@@ -305,7 +306,7 @@ class Case:
     ssp_parameter_set: str | None = None
     sweep: dict = field(default_factory=dict)     # swept key path -> value
     raw: dict = field(default_factory=dict)       # the merged case table
-    well: Well | None = None                      # [well]: the string turns in this well (core engine)
+    well: Well | None = None                      # [well]: the string turns in this well
 
     @property
     def rotary_speed_value(self) -> float:
@@ -336,7 +337,8 @@ class Case:
         return fmu_values(model, sections=self.geometry.sections, friction=self.friction,
                           damping=self.damping if fe else None, lumped_mass=(self.mass == "lumped") if fe else None,
                           c_hat=None if fe else self.c_hat, h=self.internal_step,
-                          sensors=sensor_depths(self.observation_points, self.geometry.length) if fe else None)
+                          sensors=sensor_depths(self.observation_points, self.geometry.length) if fe else None,
+                          well=self.well if fe else None)
 
     def lumped_parameters(self) -> LumpedParameters:
         return LumpedParameters.from_geometry(self.geometry, c_hat=self.c_hat)
@@ -865,10 +867,8 @@ class _Resolver:
         t = self.get("well")
         if t is None:
             return None
-        for bad, why in ((self.engine == "fmu", "engine = 'fmu': the FMUs take no well yet; use engine = 'core'"),
-                         (model != "fe", f"model = {model!r}: a well needs the fe model")):
-            if bad:
-                self.fail("well", sorted(t), why, "conflict")
+        if model != "fe":
+            self.fail("well", sorted(t), f"model = {model!r}: a well needs the fe model", "conflict")
         hole = self.core("well", Hole, **{k: float(t[k]) for k in HOLE_KEYS if k in t})
         survey = [k for k in SURVEY_KEYS if k in t]
         if survey:
@@ -882,6 +882,9 @@ class _Resolver:
                 path = Survey(t["survey_md"], t["survey_inclination"], t["survey_azimuth"])
             except ParameterError as e:   # survey.<array>[k] -> well.survey_<array>
                 self.fail("well.survey_" + e.field.split(".")[-1].split("[")[0], e.value, e.reason)
+            if self.engine == "fmu" and len(path.md) > SURVEY_STATIONS:
+                self.fail("well.survey_md", f"{len(path.md)} stations", f"engine = 'fmu': the DrillString FMUs take "
+                          f"at most {SURVEY_STATIONS} survey stations", "conflict")
         else:
             path = self.core("well", Profile, **{k: float(t[k]) for k in PROFILE_KEYS if k in t})
         well = Well(path, hole)
