@@ -44,7 +44,8 @@ def test_ssd_and_parameter_sets_validate_against_fmpys_xsds(built):
         ssvs = {n: etree.fromstring(z.read(n)) for n in names if n.endswith(".ssv")}
     schema = etree.XMLSchema(file=str(schema_dir / "SystemStructureDescription.xsd"))
     assert schema.validate(ssd), schema.error_log
-    assert sorted(ssvs) == ["resources/field_test.ssv", "resources/fig6_soft.ssv", "resources/fig6_stiff.ssv"]
+    assert sorted(ssvs) == ["resources/deviated_j60.ssv", "resources/field_test.ssv", "resources/fig6_soft.ssv",
+                            "resources/fig6_stiff.ssv"]
     pschema = etree.XMLSchema(file=str(schema_dir / "SystemStructureParameterValues.xsd"))
     for n, doc in ssvs.items():
         assert pschema.validate(doc), (n, pschema.error_log)
@@ -237,7 +238,7 @@ def test_each_parameter_set_changes_what_it_says(built):
     rec = [("TopDrive", v) for v in ("kp_used", "ki_used", "soft_mode", "inertia", "speed_setpoint")]
     rec += [("DrillString", v) for v in ("section[1].length", "section[2].length", "friction_speed", "xi", "wob")]
     got = {}
-    for name in ("fig6_stiff", "fig6_soft", "field_test"):
+    for name in ("fig6_stiff", "fig6_soft", "field_test", "deviated_j60"):
         data, _ = ssp.run_ssp(path, name, t_end=0.01, record=rec)
         got[name] = {f"{c}.{v}": float(data[f"{c}.{v}"][-1]) for c, v in rec}
         values = ssp.read_ssp(path).parameters(name)
@@ -263,9 +264,38 @@ def test_each_parameter_set_changes_what_it_says(built):
     assert (stiff["DrillString.section[1].length"], stiff["DrillString.section[2].length"]) == (2000.0, 150.0)
     assert (field["DrillString.section[1].length"], field["DrillString.section[2].length"]) == (3100.0, 100.0)
     assert field["TopDrive.speed_setpoint"] == 9.42 and field["TopDrive.soft_mode"] == 0
+    j60 = got["deviated_j60"]
+    assert (j60["DrillString.section[1].length"], j60["DrillString.section[2].length"]) == (3024.0, 18.3)
+    assert j60["TopDrive.speed_setpoint"] == 6.283 and j60["DrillString.wob"] == 60000.0
 
 
-@pytest.mark.parametrize("name", ["fig6_stiff", "fig6_soft", "field_test"])
+def test_field_test_set_carries_the_files_mesh(built):
+    """The sections' element counts are parameters: the field-test set carries the file's mesh (100 + 20)."""
+    values = ssp.read_ssp(built["ssp"]).parameters("field_test")
+    assert (values["DrillString.section[1].elements"], values["DrillString.section[2].elements"]) == (100, 20)
+
+
+def test_deviated_set_runs_the_string_in_its_well(built):
+    """The deviated_j60 set (5 sections, J profile to 60 deg) through our master and fmpy: both apply it alike
+    (surface torque to 1e-9), and the string turns in the set's well: wall contact torque, and the static hook load
+    of the core for the case's string, well and wob to 1e-12."""
+    from drillstring.studies.system import case_of
+
+    rec = [("DrillString", v) for v in ("contact_torque", "hook_load", "stuck_contact_nodes")]
+    ours, _ = ssp.run_ssp(built["ssp"], "deviated_j60", t_end=1.0, scheme="jacobi", record=rec, input_timing="fmpy")
+    fm = ssp.simulate_fmpy(built["ssp"], "deviated_j60", stop_time=1.0, align=False)
+    n = len(ours) - 1
+    assert np.max(np.abs(fm["surface_torque"][:n] - ours["surface_torque"][1:])) <= 1e-9 * np.abs(ours["surface_torque"]).max()
+    case = case_of("deviated_j60")
+    assert case.well is not None and len(case.geometry.sections) == 5
+    contact = case.contact()
+    assert ours["DrillString.contact_torque"][-1] > 1e3
+    assert 0 < ours["DrillString.hook_load"][-1] < contact.weight.sum()
+    hook = case.well.hook_load(case.geometry, case.wob_value)
+    assert ours["DrillString.hook_load"][-1] == pytest.approx(hook, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["fig6_stiff", "fig6_soft", "field_test", "deviated_j60"])
 def test_fmpy_applies_each_parameter_set_as_our_master_does(built, name):
     path = built["ssp"]
     fm = ssp.simulate_fmpy(path, name, stop_time=0.5, align=False)

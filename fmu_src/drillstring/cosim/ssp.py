@@ -12,7 +12,8 @@
   ``oms:SimulationInformation`` in the default experiment with its signal filter
   (``resources/signalFilter.xml``), without which OMSimulator warns "Wrong/deprecated content";
 * parameter sets ``resources/<name>.ssv`` (:data:`PARAMETER_SETS`): ``fig6_stiff`` (bound by default),
-  ``fig6_soft`` and ``field_test``.  Names are hierarchical from the system (``TopDrive.inertia``;
+  ``fig6_soft``, ``field_test`` and ``deviated_j60`` (a multi-section string in a deviated well).  Names are
+  hierarchical from the system (``TopDrive.inertia``;
   ``speed_setpoint`` and ``wob`` are the start values of the system inputs).
 
 Only SSP 1.0 elements are used, FMU paths are relative to the archive, and every file validates against
@@ -58,7 +59,6 @@ STOP_TIME = 110.0
 # 5.7e-4 rad/s (Jacobi) and 5.7e-3 rad/s (Gauss-Seidel) against the monolithic truth
 STEP = 1e-3
 DEFAULT_SET = "fig6_stiff"
-MESH = (64, 32)  # elements of the DrillString.fmu build the parameter sets are written for
 # bit-speed RMS error against the monolithic truth of the convergence table's 1 ms rows at the sets'
 # internal step 0.5 ms (docs/ssp.md: Jacobi 3.07e-3, Gauss-Seidel 3.19e-3 rad/s), rounded up
 CONVERGENCE_BIT_SPEED_RMS = 3.3e-3
@@ -106,6 +106,8 @@ def _set_values(values: dict, fmu_vars: dict) -> dict:
         v = fmu_vars.get(comp, {}).get(var)
         if v is None:
             raise ParameterError(pname, value, "no such variable in the FMU")
+        if v.type == "String" and value == (v.start or ""):   # the survey text of a profile well: the default
+            continue
         if v.type == "Boolean":
             default = str(v.start).lower() in ("true", "1")
             if bool(value) == default:

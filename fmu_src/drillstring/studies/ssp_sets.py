@@ -6,10 +6,11 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-from ..cosim.ssp import MESH
-
 # the field-test scenario ships with the package; scenarios/field_test.toml in the checkout is a link to it
 FIELD_TEST = Path(__file__).resolve().parents[1] / "data" / "scenarios" / "field_test.toml"
+# the deviated well of the J60 study (in the checkout; the SSP is built from a checkout)
+J60 = Path(__file__).resolve().parents[3] / "scenarios" / "well_deviated_j60.toml"
+J60_FIRST_MODE = 1.4356   # [rad/s] the J60 string's first mode (drillstring modes), where its damping ratio is 0.03
 
 
 def _fig6(mode: str) -> dict:
@@ -27,9 +28,18 @@ def _field_test() -> dict:
         doc.pop(k, None)
     doc["drive"] = "topdrive"
     doc["friction"]["friction_speed"] = "slip_rate"
-    # the SSP's DrillString.fmu has the build's mesh (64 pipe + 32 collar elements), not the file's 100 + 20
-    for sec, n in zip(doc["geometry"]["sections"], MESH):
-        sec["elements"] = n
+    return doc
+
+
+def _deviated_j60() -> dict:
+    """The J60 study (:data:`J60`: five sections, the J profile to 60 deg, the hole), 60 rpm and 60 kN through the
+    stiff top drive, slip-rate reading.  A parameter set gives the damping as a ratio (it cannot carry
+    damping_from_ratio = false): xi 0.03 at the string's first mode and at the paper's omega_j."""
+    doc = tomllib.loads(J60.read_text())
+    for k in ("scenario", "analysis", "observation_points", "case", "rotary_speed"):
+        doc.pop(k, None)
+    doc.update(drive="topdrive", rotary_speed={"value": 6.283}, damping={"xi": 0.03, "omega_i": J60_FIRST_MODE})
+    doc["friction"]["friction_speed"] = "slip_rate"
     return doc
 
 
@@ -40,4 +50,6 @@ PARAMETER_SETS = {
                   "ki = (2 pi f_s)^2 J)", lambda: _fig6("soft")),
     "field_test": ("field-test string of scenarios/field_test.toml (3100 m pipe + 100 m BHA, 9.42 rad/s, "
                    "40 kN), stiff top drive", _field_test),
+    "deviated_j60": ("deviated well of scenarios/well_deviated_j60.toml (5 sections, J profile to 60 deg, wall "
+                     "contact; 6.283 rad/s, 60 kN), stiff top drive", _deviated_j60),
 }
