@@ -2,13 +2,14 @@
 
 Two formats:
 * native (fmu_src/drillstring/fmi/native/ds_cosim.c, "DSNATFMU", its layout in the comment above
-  ``ser_size``): header (t0 at byte 48), the values of every variable by value reference, the core state, and
-  an FNV-1a 64 checksum of everything before it;
+  ``ser_size``, version 2): header (t0 at byte 48), the values of every variable by value reference, the core
+  state, the String parameter's text (u64 length, bytes), and an FNV-1a 64 checksum of everything before it;
 * pythonfmu (fmu_src/drillstring/fmi/plumbing_state.py, "DSFMUST4"): u32 header length, a JSON header (t0,
   parameters "p", the build's "constants", "phase", ..., and "n": the core length), the core state as n float64,
   a CRC-32 of everything before it.
-The core state is the C core's ``[u (n_free), v (n_free), scalars]`` (fmu_src/drillstring/core/dscore.h); the
-scalar indices (DS_I_MODE, DS_I_WIN, ...) are read from that header, not repeated here.
+The core state is the C core's ``[u (n_free), v (n_free), scalars, contact scalars of a well]``
+(fmu_src/drillstring/core/dscore.h, ds_well.h); the scalar indices (DS_I_MODE, DS_I_WIN, ...) and counts are read
+from those headers, not repeated here.
 
 :func:`craft` applies one of :data:`CASES` to a blob and returns the new blob (checksum recomputed), or raises
 ValueError when the blob is not in a layout this module knows (the fuzzer counts that: the format changed).
@@ -24,10 +25,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE_H = ROOT / "fmu_src" / "drillstring" / "core" / "dscore.h"
+WELL_H = ROOT / "fmu_src" / "drillstring" / "core" / "ds_well.h"
 HUGE = 1.7e308
 
 NATIVE_MAGIC, PYTHON_MAGIC = b"DSNATFMU", b"DSFMUST4"
-NATIVE_T0, NATIVE_VAL = 48, 72   # byte offsets of t0 and val[0] in the native layout (version 1)
+NATIVE_T0, NATIVE_VAL = 48, 72   # byte offsets of t0 and val[0] in the native layout (version 2)
 
 
 def core_layout() -> tuple[int, dict]:
@@ -40,6 +42,7 @@ def core_layout() -> tuple[int, dict]:
 
 
 N_SCALARS, SCALAR = core_layout()
+N_CONTACT = int(re.search(r"#define DS_N_CONTACT (\d+)", WELL_H.read_text()).group(1))   # after the scalars: a well
 
 # case name -> its edits: ("angle", i, value) (u[i] of the core state), ("scalar", DS_I_..., value),
 # ("t0", value), ("constant", variable name, value) (a constant or output value carried by the state).
@@ -75,9 +78,10 @@ def fnv1a(data: bytes) -> int:
 
 
 def _core_index(core_n: int, edit) -> int:
-    nf = (core_n - N_SCALARS) // 2
-    if 2 * nf + N_SCALARS != core_n:
-        raise ValueError(f"core state of {core_n} values is not [u, v, {N_SCALARS} scalars]")
+    tail = N_SCALARS + (N_CONTACT if (core_n - N_SCALARS) % 2 else 0)   # DS_N_CONTACT is odd: the parity tells
+    nf = (core_n - tail) // 2
+    if nf < 1 or 2 * nf + tail != core_n:
+        raise ValueError(f"core state of {core_n} values is not [u, v, {N_SCALARS} scalars (+ {N_CONTACT})]")
     if edit[0] == "angle":
         return edit[1] % nf
     return 2 * nf + SCALAR[edit[1]]
@@ -89,12 +93,13 @@ def _native(blob: bytes, edits, desc) -> bytes:
         raise ValueError("not a native state (magic)")
     version, fmi, nv, has_model = struct.unpack_from("<4I", b, 8)
     (total,) = struct.unpack_from("<Q", b, 32)
-    if version != 1 or total != len(b) or struct.unpack_from("<Q", b, total - 8)[0] != fnv1a(bytes(b[:-8])):
-        raise ValueError(f"native layout version {version} (this fuzzer knows 1) or checksum not FNV-1a")
+    if version != 2 or total != len(b) or struct.unpack_from("<Q", b, total - 8)[0] != fnv1a(bytes(b[:-8])):
+        raise ValueError(f"native layout version {version} (this fuzzer knows 2) or checksum not FNV-1a")
     core_at = NATIVE_VAL + 8 * nv
     (core_n,) = struct.unpack_from("<q", b, core_at)
-    if core_at + 8 + 8 * core_n + 8 != total:
-        raise ValueError("native layout: the core length does not match the size")
+    (text_n,) = struct.unpack_from("<Q", b, core_at + 8 + 8 * core_n) if core_at + 16 + 8 * core_n <= total else (-1,)
+    if core_at + 8 + 8 * core_n + 8 + text_n + 8 != total:
+        raise ValueError("native layout: the core and text lengths do not match the size")
     vr = {v["name"]: v["vr"] for v in desc["variables"]}
     for e in edits:
         if e[0] == "t0":

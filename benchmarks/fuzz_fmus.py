@@ -57,6 +57,13 @@ COUNTS = ("runs", "crashes", "hangs", "unnamed_errors", "non_finite_outputs", "s
           "non_atomic_rejections")
 HOSTILE = (0.0, -0.0, -1.0, 5e-324, -5e-324, 1e-300, 1e300, -1e300, 1.7e308, -1.7e308, math.nan, math.inf,
            -math.inf, 1e154, 0.5, 2.0, 1e-3, 1e3)
+# hostile values of a String parameter (DrillString's survey text well.survey): empty, junk, format directives, numbers
+# out of range, non-increasing depths, too many stations, an over-long line, a valid survey
+HOSTILE_TEXT = ("", " \n\t", "x", "%s%n%x%%", "0 0 0", "0 0\n", "0 nan 0\n3000 1 0", "0 0 0\n1e308 200 0",
+                "0 0 0\n3000 -1 0", "0 0 0\n-5 0 0", "0 0 0\n1000 20 0\n1000 30 0", "units m rad rad\n0 0 0\n3000 4 0",
+                "units m grad grad\n0 0 0", "0 0 0\n" + "1" * 600, "\u00e9 0 0", "0;0;0\n3000,60,1e-300",
+                "".join(f"{10.0 * k} 0 0\n" for k in range(301)),
+                "# a J well\n0 0 0\n500 0 0\n1100 60 0\n3000 60 0\n")
 BAD_TEXT = re.compile(r"np\.float64\(|np\.int64\(|Traceback|internal error|without a logged reason|"
                       r"Fatal py exception|OverflowError|ZeroDivisionError|KeyError")
 
@@ -164,6 +171,8 @@ def physical_value(rng, v):
 
 def hostile_value(rng, v):
     """A hostile value for a variable: one of HOSTILE, a bound, just outside a bound, or random."""
+    if v["type"] == "String":
+        return rng.choice(HOSTILE_TEXT)
     c = rng.random()
     lo, hi = v["min"], v["max"]
     if c < 0.5:
@@ -310,6 +319,8 @@ class Instance:
                 f, conv = self.s.setUInt64, _uint64
             elif v["type"] == "Boolean":
                 f, conv = self.s.setBoolean, lambda x: bool(x) if math.isfinite(x) else True
+            elif v["type"] == "String":
+                f, conv = self.s.setString, str
             else:
                 continue
             vals = list(value) if isinstance(value, (list, tuple)) else [value] * (self.size(v) if v["dims"] else 1)
