@@ -171,7 +171,7 @@ def physical_value(rng, v):
 
 def hostile_value(rng, v):
     """A hostile value for a variable: one of HOSTILE, a bound, just outside a bound, or random."""
-    if v["type"] == "String":
+    if v.get("type") == "String":
         return rng.choice(HOSTILE_TEXT)
     c = rng.random()
     lo, hi = v["min"], v["max"]

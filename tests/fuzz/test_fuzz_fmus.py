@@ -72,6 +72,8 @@ def test_generators_stay_in_range_and_corrupt_changes_bytes():
     assert all(-2.0 <= fuzz.physical_value(rng, v) <= 3.0 for _ in range(1000))
     hostile = [fuzz.hostile_value(rng, v) for _ in range(1000)]
     assert any(math.isnan(x) for x in hostile) and any(x > 3.0 for x in hostile)
+    texts = {fuzz.hostile_value(rng, dict(v, type="String")) for _ in range(500)}
+    assert texts == set(fuzz.HOSTILE_TEXT) and "" in texts   # a String parameter gets every hostile text
     blob = bytes(range(256)) * 4
     assert all(fuzz.corrupt(rng, blob) != blob for _ in range(200))
 
@@ -98,14 +100,18 @@ def test_a_crash_and_a_hang_are_counted(build_dir, monkeypatch):
 
 
 def test_crafted_states_know_the_core_layout_and_recompute_the_checksum():
-    """The scalar indices come from dscore.h; a crafted native state carries the edit and a valid FNV-1a."""
+    """The scalar indices come from dscore.h (the contact scalars' count from ds_well.h); a crafted native state
+    (layout version 2: a core with a well's contact scalars, then the String's text) carries the edit and a valid
+    FNV-1a."""
     assert len(fuzz_crafted.SCALAR) == fuzz_crafted.N_SCALARS and "DS_I_MODE" in fuzz_crafted.SCALAR
+    assert fuzz_crafted.N_CONTACT == 3
     assert fuzz_crafted.fnv1a(b"a") == 0xAF63DC4C8601EC8C   # the FNV-1a 64 test vector
     nv, nf = 3, 2
-    core = [float(i) for i in range(2 * nf + fuzz_crafted.N_SCALARS)]
-    body = (b"DSNATFMU" + struct.pack("<4I", 1, 2, nv, 1) + struct.pack("<Q", 7) + b"\0" * 8
+    core = [float(i) for i in range(2 * nf + fuzz_crafted.N_SCALARS + fuzz_crafted.N_CONTACT)]
+    text = b"0 0 0\n3000 10 0\n"
+    body = (b"DSNATFMU" + struct.pack("<4I", 2, 2, nv, 1) + struct.pack("<Q", 7) + b"\0" * 8
             + struct.pack("<iidqd", 2, 0, 0.0, 4, 0.002) + struct.pack(f"<{nv}d", 1.0, 2.0, 3.0)
-            + struct.pack("<q", len(core)) + struct.pack(f"<{len(core)}d", *core))
+            + struct.pack("<q", len(core)) + struct.pack(f"<{len(core)}d", *core) + struct.pack("<Q", len(text)) + text)
     blob = bytearray(body + b"\0" * 8)
     struct.pack_into("<Q", blob, 32, len(blob))
     struct.pack_into("<Q", blob, len(blob) - 8, fuzz_crafted.fnv1a(bytes(blob[:-8])))
