@@ -42,12 +42,23 @@ def test_refusals_name_the_scenario_key(well, key, value):
     assert e.value.key == key and e.value.value == pytest.approx(value)
 
 
-def test_a_contact_diameter_below_the_outer_diameter_is_refused_by_key():
+@pytest.mark.parametrize("engine", ["core", "fmu"])
+def test_a_contact_diameter_below_the_outer_diameter_is_refused_by_key(engine):
     sections = [{"length": 2000.0, "outer_diameter": 0.127, "inner_diameter": 0.1086, "elements": 20,
                  "contact_diameter": 0.1}]
     with pytest.raises(ScenarioError) as e:
-        _case(geometry={"sections": sections}, well=J)
+        _case(geometry={"sections": sections}, well=J, scenario={"name": "w", "engine": engine},
+              communication_step=0.01)
     assert e.value.key == "geometry.sections[0].contact_diameter" and e.value.value == 0.1
+
+
+def test_the_fmu_engine_refuses_a_mesh_over_the_node_limit():
+    sections = [{"length": 2000.0, "outer_diameter": 0.127, "inner_diameter": 0.1086, "elements": 2000},
+                {"length": 150.0, "outer_diameter": 0.2286, "inner_diameter": 0.0762, "elements": 1}]
+    with pytest.raises(ScenarioError) as e:
+        _case(geometry={"sections": sections}, well=J, scenario={"name": "w", "engine": "fmu"}, communication_step=0.01)
+    assert e.value.key == "geometry.sections" and e.value.value == "2002 nodes" and "2001" in str(e.value)
+    assert _case(geometry={"sections": sections}, well=J).geometry.sections[0].elements == 2000   # the core: any mesh
 
 
 def test_a_well_needs_the_fe_model():

@@ -490,9 +490,7 @@ def fmu_values(model: str, *, sections=(), friction=None, damping=None, lumped_m
 def _well_value(well, field: str):
     """The FMU value of a well field: the hole's, the profile's (a survey: the profile's defaults), the survey as its
     exact text (a profile: "", no survey); ParameterError beyond SURVEY_STATIONS stations."""
-    from .well import Survey
-
-    survey = isinstance(well.path, Survey)
+    survey = hasattr(well.path, "md")   # a model.well.Survey (stations), else a Profile
     if field == "survey":
         if survey and len(well.path.md) > SURVEY_STATIONS:
             raise ParameterError("survey_md", len(well.path.md), f"at most {SURVEY_STATIONS} stations (the "

@@ -160,7 +160,7 @@ from ..errors import ParameterError
 from ..model.friction import BitRockFriction
 from ..model.geometry import Section, StringGeometry, paper_string
 from ..model.lumped import LumpedParameters, lumped_node_positions
-from ..model.parameters import (SCHEMA, SECTION_SLOTS, SENSORS, SURVEY_STATIONS, check, default, fmu_values,
+from ..model.parameters import (MAX_NODES, SCHEMA, SECTION_SLOTS, SENSORS, SURVEY_STATIONS, check, default, fmu_values,
                                 scenario_key, sensor_depths)
 from ..model.profiles import Ramp, Table
 from ..model.topdrive import TopDriveParams
@@ -733,6 +733,10 @@ class _Resolver:
             self.fail("geometry.sections", len(geometry.sections),
                       f"the fmu engine takes at most {SECTION_SLOTS} sections (the DrillString FMU's section slots); "
                       "use engine = 'core' for more", "conflict")
+        nodes = 1 + sum(sec.elements for sec in geometry.sections)
+        if self.engine == "fmu" and nodes > MAX_NODES and model == "fe":
+            self.fail("geometry.sections", f"{nodes} nodes", f"the fmu engine takes a mesh of at most {MAX_NODES} nodes "
+                      "(the DrillString FMU's node limit); use fewer elements or engine = 'core'", "conflict")
         if model in ("lumped", "reference"):
             if len(geometry.sections) != 2:
                 self.fail("geometry.sections", len(geometry.sections),
