@@ -245,3 +245,21 @@ def test_fmi2_state_carries_the_survey(open_fmu):
             f.step(0.01)
         assert b.get("bit_speed") == a.get("bit_speed") and b.get("contact_torque") == a.get("contact_torque")
     assert a.get("contact_torque") > 0.0 and a.log == [] and b.log == []
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_vertical_default_well_steps_as_the_string_without_a_well(open_fmu, fmi):
+    """The default well (vertical) leaves the step as it was: the FMU's run equals the core's stepper without any
+    well bit for bit (Fig. 6 case, 4 s of stick-slip start-up)."""
+    from drillstring.integrate.stepper import Stepper
+
+    st, _ = python_reference("DrillString", {})
+    plain = Stepper(st.system, st.friction, h=st.h)
+    assert st.contact is not None and plain.contact is None
+    f = open_fmu("DrillString", fmi).init()
+    for _ in range(400):
+        f.set(rotary_speed=7.33, wob=40e3)
+        f.step(0.01)
+        plain.advance(20, 7.33, 40e3)
+        assert (f.get("bit_speed"), f.get("surface_torque")) == (plain.bit_speed, plain.surface_torque)
+    assert f.get("bit_mode") in (-1, 0, 1) and f.get("contact_torque") == 0.0
