@@ -8,8 +8,8 @@ from pathlib import Path
 
 # the field-test scenario ships with the package; scenarios/field_test.toml in the checkout is a link to it
 FIELD_TEST = Path(__file__).resolve().parents[1] / "data" / "scenarios" / "field_test.toml"
-# the deviated well of the J60 study (in the checkout; the SSP is built from a checkout)
-J60 = Path(__file__).resolve().parents[3] / "scenarios" / "well_deviated_j60.toml"
+# the J60 study's deviated well ships with the package too (scenarios/well_deviated_j60.toml is a link to it)
+J60 = FIELD_TEST.parent / "well_deviated_j60.toml"
 J60_FIRST_MODE = 1.4356   # [rad/s] the J60 string's first mode (drillstring modes), where its damping ratio is 0.03
 
 
