@@ -88,10 +88,10 @@ def test_pip_install_then_run_outside_the_checkout(installed, tmp_path):
 
 
 def test_pip_install_then_build_the_fmus_and_the_ssp_outside_the_checkout(installed, tmp_path):
-    """``drillstring build --out DIR`` from the installed package: the SSP's field-test set comes from
-    the package's data (scenarios/field_test.toml in the checkout is a link to that file)."""
-    assert (ROOT / "scenarios" / "field_test.toml").resolve() == \
-        ROOT / "fmu_src" / "drillstring" / "data" / "scenarios" / "field_test.toml"
+    """``drillstring build --out DIR`` from the installed package: the SSP's field-test and deviated_j60 sets come
+    from the package's data (scenarios/field_test.toml and well_deviated_j60.toml in the checkout link to them)."""
+    for name in ("field_test.toml", "well_deviated_j60.toml"):
+        assert (ROOT / "scenarios" / name).resolve() == ROOT / "fmu_src" / "drillstring" / "data" / "scenarios" / name
     assert (installed["package"] / "data" / "scenarios" / "field_test.toml").read_bytes() == \
         (ROOT / "scenarios" / "field_test.toml").read_bytes()
     out = tmp_path / "out" / "fmus"
@@ -104,5 +104,5 @@ def test_pip_install_then_build_the_fmus_and_the_ssp_outside_the_checkout(instal
                             "s.parameters('field_test')['DrillString.section[1].length'])", str(out.parent / "DrillingSystem.ssp")],
                            capture_output=True, text=True, cwd=tmp_path, env=installed["env"])
     assert check.returncode == 0, check.stderr[-3000:]
-    assert check.stdout.split() == ["['field_test',", "'fig6_soft',", "'fig6_stiff']", "3100.0"]
+    assert check.stdout.split() == ["['deviated_j60',", "'field_test',", "'fig6_soft',", "'fig6_stiff']", "3100.0"]
     assert (out.parent / "DrillingSystem_osp.ssp").is_file()

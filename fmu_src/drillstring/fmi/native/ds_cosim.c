@@ -1212,7 +1212,7 @@ int dsi_deserialize(ds_inst *inst, const char *function, const unsigned char *bu
     GET(p, cn);
     if (cn >= 0 && (uint64_t)cn <= total / 8 && (uint64_t)(p - buf) + 8 * (uint64_t)cn + 16 <= total)
         memcpy(&tn, p + 8 * cn, 8);
-    if (zero != 0 || cn < 0 || hm > 1 || (!hm && cn) || tn > total ||
+    if (zero != 0 || cn < 0 || (uint64_t)cn > total / 8 || hm > 1 || (!hm && cn) || tn > total ||
         (uint64_t)(p - buf) + 8 * (uint64_t)cn + 8 + tn + 8 != total ||
         memchr(p + 8 * cn + 8, 0, (size_t)tn)) {
         dsi_error(inst, "%s: serialized state inconsistent (%lld core values in %lu bytes)", function,

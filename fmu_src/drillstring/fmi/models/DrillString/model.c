@@ -82,7 +82,8 @@ static int string_sensors(ds_model *m, const double *val, ds_error *e)
 }
 
 /* a core error on the survey stations as this FMU names them: FMI 2.0 "well.survey: station k md" (k 1-based),
- * FMI 3.0 "survey.md[k]" (the array element, 1-based) and "n_stations" for too few stations */
+ * "well.survey: survey line k", "well.survey: stations" (their count); FMI 3.0 "survey.md[k]" (the array element,
+ * 1-based) and "n_stations" for too few stations */
 static void survey_variable(ds_error *e)
 {
     char field[32], name[64];
@@ -96,7 +97,7 @@ static void survey_variable(ds_error *e)
 #endif
     } else {
 #ifdef VS_survey
-        snprintf(name, sizeof name, "well.survey: %s", strcmp(e->variable, "survey") == 0 ? "stations" : e->variable);
+        snprintf(name, sizeof name, "well.survey: %.48s", strcmp(e->variable, "survey") == 0 ? "stations" : e->variable);
 #else
         snprintf(name, sizeof name, "%s", strcmp(e->variable, "survey") == 0 ? "n_stations" : e->variable);
 #endif
@@ -122,12 +123,7 @@ int model_set_string(double *val, const char *text, ds_error *e)
                              e)) {
         if (strcmp(e->variable, "survey") == 0 && e->value > DSI_SURVEY_STATIONS)
             snprintf(e->message, sizeof e->message, "more than %d stations (the FMU's limit)", DSI_SURVEY_STATIONS);
-        survey_variable(e);
-        if (strncmp(e->variable, "well.survey", 11) != 0) {   /* survey line k */
-            char name[64];
-            snprintf(name, sizeof name, "well.survey: %s", e->variable);
-            snprintf(e->variable, sizeof e->variable, "%s", name);
-        }
+        survey_variable(e);   /* every parse error names "survey ..." (a line, a station, the count) */
         return DS_ERR;
     }
     val[VS_survey] = (double)n;
