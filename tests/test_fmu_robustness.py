@@ -17,7 +17,6 @@ from test_fmu_lib import ERROR, FATAL, OK, Fmu, built_fmus
 # the plumbing modules import each other by top-level names (the build renames them per FMU)
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_src" / "drillstring" / "fmi"))
 import plumbing_state  # noqa: E402  (the state codec: pure, no core import)
-
 from plumbing_grid import MAX_STEPS  # noqa: E402
 
 H = 5e-4
