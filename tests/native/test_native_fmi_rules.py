@@ -357,21 +357,25 @@ def test_native_state_before_initialization_keeps_its_outputs_at_start(open_fmu,
 
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_native_integer_outputs_stay_in_their_declared_range(open_fmu, fmi):
-    """bit_mode (min -1, max 1) is the only integer output with a range: in every phase and over a stick-slip
-    run (stuck 0, slipping forward 1; a backward spin -1 with a reversed table)."""
+    """The integer outputs with a range, bit_mode (min -1, max 1) and stuck_contact_nodes (min 0), stay in it in every
+    phase and over a stick-slip run (stuck 0, slipping forward 1; a backward spin -1 with a reversed table)."""
     f = open_fmu("DrillString", fmi)
     ints = [v for v in f.md.modelVariables if v.causality == "output" and v.type in ("Integer", "Int32")]
-    assert [v.name for v in ints] == ["bit_mode"]
+    assert [v.name for v in ints] == ["bit_mode", "stuck_contact_nodes"]
+    assert ints[1].min == "0" and ints[1].max is None
     lo, hi = int(ints[0].min), int(ints[0].max)
-    seen = set()
+    seen, stuck = set(), set()
     if fmi == 3:
         seen.add(f.get("bit_mode"))
+        stuck.add(f.get("stuck_contact_nodes"))
     f.init()
     seen.add(f.get("bit_mode"))
     for k in range(1000):
         f.set(rotary_speed=7.33 if k < 400 else -7.33, wob=40e3)
         f.step(0.01)
         seen.add(f.get("bit_mode"))
+        stuck.add(f.get("stuck_contact_nodes"))
     f.slave.terminate()
     seen.add(f.get("bit_mode"))
+    assert stuck == {0}   # the default vertical well: no contact
     assert seen == {-1, 0, 1} and all(lo <= m <= hi for m in seen)
