@@ -48,7 +48,8 @@ from plumbing_grid import (MAX_STEPS, internal_steps, point_error, point_toleran
                            start_time_error, stop_error, stop_time_error)
 from plumbing_groups import (bit_friction, check_sensors, declare_gains, declare_inputs,  # noqa: E402, F401
                              declare_parameters, declare_string_outputs, declare_topdrive_outputs, fe_string,
-                             sensor_depths, string_geometry, topdrive_params)
+                             sensor_depths, string_geometry, string_well, survey_error, survey_text_error,
+                             topdrive_params)
 from plumbing_lane import IO_INTEGER_OUTPUT, IO_REAL_INPUT, IO_REAL_OUTPUT, Inputs, Lane, loader_stop_time  # noqa: E402
 from plumbing_state import (INIT, INSTANTIATED, STEP, TERMINATED, from_bytes, has_model,  # noqa: E402
                             state_error, to_bytes)
@@ -219,6 +220,8 @@ class CoreSlave(Declarations, Access, _PythonFmuSlave):
         return field
 
     def describe(self, e: ParameterError) -> str:
+        if e.field.startswith("survey"):   # the survey text's stations (DrillString's well.survey)
+            return survey_text_error(e)
         return f"{self.variable_for(e.field)} = {num(e.value)}: {e.reason}"
 
     def _model_for(self, p, t0):

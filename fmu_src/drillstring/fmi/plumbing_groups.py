@@ -64,8 +64,9 @@ def check_sensors(stepper, depths):
 
 
 def fe_string(model, p):
-    """(ChainSystem, BitRockFriction) of DrillString's parameters (also DrillingSystem's): the string of the section
-    slots, its Rayleigh damping (from xi or as given) and mass matrix, the bit friction."""
+    """(ChainSystem, BitRockFriction, WellContact) of DrillString's parameters (also DrillingSystem's): the string of
+    the section slots, its Rayleigh damping (from xi or as given) and mass matrix, the bit friction, the wall contact
+    of its well."""
     from drillstring.model.damping import Rayleigh
     from drillstring.model.fe import fe_system
 
@@ -73,8 +74,9 @@ def fe_string(model, p):
         damping = Rayleigh.from_ratio(p["xi"], p["omega_i"], p["omega_j"])
     else:
         damping = Rayleigh(p["rayleigh_alpha"], p["rayleigh_beta"])
-    system = fe_system(string_geometry(model, p), damping, mass="lumped" if p["lumped_mass"] else "consistent")
-    return system, bit_friction(model, p)
+    geometry = string_geometry(model, p)
+    system = fe_system(geometry, damping, mass="lumped" if p["lumped_mass"] else "consistent")
+    return system, bit_friction(model, p), string_well(model, p).contact(geometry)
 
 
 def topdrive_params(model, p):
@@ -141,6 +143,7 @@ def declare_string_outputs(slave, n_nodes=None):
     slave.output("energy_dissipated", "dissipated",
                  "energy dissipated since the start by viscous damping and bit-rock friction", unit="J")
     if n_nodes is None:
+        declare_well_outputs(slave)
         declare_sensor_outputs(slave)
         return
     for i in range(n_nodes):
@@ -163,3 +166,53 @@ def declare_sensor_outputs(slave):
         for k in range(1, SENSORS + 1):
             slave.output(sensor_name(k, field), lambda st, d=sensor_name(k, "depth"), i=i: st.sensor(slave.p[d])[i],
                          text.format(k=k), unit=unit)
+
+
+def declare_well_outputs(slave):
+    """DrillString's outputs of the well (the core's soft-string forces and wall contact)."""
+    slave.output("hook_load", "hook_load", "static hook load: the axial tension at the top (buoyed weight along the "
+                 "path minus the weight on bit; rotating string, no axial friction) at the last step's wob", unit="N")
+    slave.output("contact_torque", "contact_torque", "total torque of the borehole wall's contact friction on the "
+                 "string (> 0 resists forward rotation), average over the last internal step; in steady rotation "
+                 "surface_torque = bit_torque + contact_torque", unit="N.m")
+    slave.output("stuck_contact_nodes", "stuck_contact_nodes", "number of contact nodes stuck to the wall (speed "
+                 "exactly 0) after the last internal step", kind=int, min=0)
+
+
+def string_well(model, p):
+    """The Well of DrillString's parameters (also DrillingSystem's): the hole (well.*), the path the survey text well.survey (ParameterError
+    naming survey ... for bad text) or, when it is empty, the profile (well.kickoff_depth ...)."""
+    from drillstring.model.parameters import core_values
+    from drillstring.model.well import Hole, Profile, Survey, Well
+
+    values = core_values(model, "well", p)
+    text = values.pop("survey")
+    hole = Hole(**{k: values.pop(k) for k in ("mud_density", "shoe_depth", "mu_static_cased", "mu_kinetic_cased",
+                                              "mu_static_open", "mu_kinetic_open")})
+    return Well(Survey.from_text(text) if text.strip() else Profile(**values), hole)
+
+
+def survey_error(text):
+    """Why a survey text is refused (None: empty, or at most SURVEY_STATIONS stations the core reads), naming the
+    line or the station as the native FMUs do."""
+    from drillstring.errors import ParameterError
+    from drillstring.model.parameters import SURVEY_STATIONS
+    from drillstring.model.well import Survey
+
+    try:
+        n = len(Survey.from_text(text).md) if text.strip() else 0
+    except ParameterError as e:
+        return survey_text_error(e)
+    if n > SURVEY_STATIONS:
+        return f"well.survey: stations = {n}: more than {SURVEY_STATIONS} stations (the FMU's limit)"
+    return None
+
+
+def survey_text_error(e):
+    """A core refusal of survey stations as DrillString names it: well.survey: station 3 md = 900.0: ..."""
+    import re
+
+    m = re.match(r"survey\.(\w+)\[(\d+)\]$", e.field)
+    where = f"station {int(m.group(2)) + 1} {m.group(1)}" if m else "stations" if e.field == "survey" else e.field
+    value = repr(float(e.value)) if isinstance(e.value, float) else str(e.value)   # as plumbing_vars.num writes it
+    return f"well.survey: {where} = {value}: {e.reason}"

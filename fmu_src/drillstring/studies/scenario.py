@@ -132,7 +132,7 @@ Case keys (top level, in [[case]] tables, or as lists under [sweep])
     torque_feedback    Z on the band-passed measured torque [rad/(N.m.s)] >= 0 [1/zeta for z_torque, else 0]
     highpass_time, lowpass_time   band-pass time constants t_hp, t_lp [s] > 0 [10.0, 0.001]
 
-  [well]               the well the string turns in (engine "core", model "fe") [none]: wall
+  [well]               the well the string turns in (model "fe") [none]: wall
                        contact at every interior node (core/README.md); the path is a profile or a survey
     mud_density        mud density [kg/m3] >= 0 (buoyancy 1 - rho_mud / rho) [1200.0]
     shoe_depth         measured depth of the casing shoe [m] >= 0 [0.0]
@@ -175,8 +175,8 @@ from ..errors import ParameterError
 from ..model.friction import BitRockFriction
 from ..model.geometry import PointInertia, Section, StringGeometry, paper_string
 from ..model.lumped import LumpedParameters, lumped_node_positions
-from ..model.parameters import (SCHEMA, SECTION_SLOTS, SENSORS, SYSTEM_MODEL, check, default, fmu_values, parts,
-                                scenario_key, sensor_depths)
+from ..model.parameters import (MAX_NODES, SCHEMA, SECTION_SLOTS, SENSORS, SURVEY_STATIONS, SYSTEM_MODEL, check,
+                                default, fmu_values, parts, scenario_key, sensor_depths)
 from ..model.profiles import Ramp, Table
 from ..model.topdrive import TopDriveParams
 from ..model.well import Hole, Profile, Survey, Well
@@ -326,7 +326,7 @@ class Case:
     ssp_parameter_set: str | None = None
     sweep: dict = field(default_factory=dict)     # swept key path -> value
     raw: dict = field(default_factory=dict)       # the merged case table
-    well: Well | None = None                      # [well]: the string turns in this well (core engine)
+    well: Well | None = None                      # [well]: the string turns in this well
     point_inertias: tuple = ()                    # [[geometry.point_inertias]]: PointInertia, top first
 
     @property
@@ -361,7 +361,8 @@ class Case:
         return fmu_values(model, sections=self.geometry.sections, friction=self.friction,
                           damping=self.damping if fe else None, lumped_mass=(self.mass == "lumped") if fe else None,
                           c_hat=None if fe else self.c_hat, h=self.internal_step,
-                          sensors=sensor_depths(self.observation_points, self.geometry.length) if fe else None)
+                          sensors=sensor_depths(self.observation_points, self.geometry.length) if fe else None,
+                          well=self.well if fe else None)
 
     def lumped_parameters(self) -> LumpedParameters:
         return LumpedParameters.from_geometry(self.geometry, c_hat=self.c_hat)
@@ -776,6 +777,10 @@ class _Resolver:
             self.fail("geometry.sections", len(geometry.sections),
                       f"the fmu engine takes at most {SECTION_SLOTS} sections (the DrillString FMU's section slots); "
                       "use engine = 'core' for more", "conflict")
+        nodes = 1 + sum(sec.elements for sec in geometry.sections)
+        if self.engine == "fmu" and nodes > MAX_NODES and model == "fe":
+            self.fail("geometry.sections", f"{nodes} nodes", f"the fmu engine takes a mesh of at most {MAX_NODES} nodes "
+                      "(the DrillString FMU's node limit); use fewer elements or engine = 'core'", "conflict")
         if model in ("lumped", "reference"):
             if len(geometry.sections) != 2:
                 self.fail("geometry.sections", len(geometry.sections),
@@ -930,10 +935,8 @@ class _Resolver:
         t = self.get("well")
         if t is None:
             return None
-        for bad, why in ((self.engine == "fmu", "engine = 'fmu': the FMUs take no well yet; use engine = 'core'"),
-                         (model != "fe", f"model = {model!r}: a well needs the fe model")):
-            if bad:
-                self.fail("well", sorted(t), why, "conflict")
+        if model != "fe":
+            self.fail("well", sorted(t), f"model = {model!r}: a well needs the fe model", "conflict")
         hole = self.core("well", Hole, **{k: float(t[k]) for k in HOLE_KEYS if k in t})
         survey = [k for k in SURVEY_KEYS if k in t]
         if survey:
@@ -947,6 +950,9 @@ class _Resolver:
                 path = Survey(t["survey_md"], t["survey_inclination"], t["survey_azimuth"])
             except ParameterError as e:   # survey.<array>[k] -> well.survey_<array>
                 self.fail("well.survey_" + e.field.split(".")[-1].split("[")[0], e.value, e.reason)
+            if self.engine == "fmu" and len(path.md) > SURVEY_STATIONS:
+                self.fail("well.survey_md", f"{len(path.md)} stations", f"engine = 'fmu': the DrillString FMUs take "
+                          f"at most {SURVEY_STATIONS} survey stations", "conflict")
         else:
             path = self.core("well", Profile, **{k: float(t[k]) for k in PROFILE_KEYS if k in t})
         well = Well(path, hole)

@@ -1,12 +1,13 @@
 /* DrillString: the paper's finite-element drill string as a native FMU, its string given as section slots.
  * Glue only: parameters and inputs -> dscore (section slots, FE assembly, Rayleigh damping, stepper, virtual
- * sensors: fe_string.h, shared with DrillingSystem); no model equation lives here (see readme.md).  The string and
- * the mesh are parameters: FMI 2.0 has the slots section[k].* (a slot of length 0 is unused), FMI 3.0 the arrays
- * section.* of n_sections entries (structural parameter) and node_speed of n_nodes entries. */
+ * sensors, the well: fe_string.h, shared with DrillingSystem); no model equation lives here (see readme.md).  The
+ * string, the mesh and the well are parameters: FMI 2.0 has the slots section[k].* (a slot of length 0 is unused)
+ * and the survey text well.survey, FMI 3.0 the arrays section.* of n_sections entries (structural parameter),
+ * node_speed of n_nodes entries and survey.* of n_stations entries (0: the profile well.*). */
 #include "model_variables.h"
 
 #define DS_SENSORS N_sensor_depth
-#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS];
+#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS]; double hook0;   /* hook0: the modal form's hook load at wob 0 */
 #include "fe_string.h"
 
 #ifndef DS_MODAL

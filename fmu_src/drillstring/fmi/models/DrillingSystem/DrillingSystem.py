@@ -2,7 +2,7 @@
 truth: no co-simulation error), for tools that cannot open an SSP.
 
 Inputs speed_setpoint [rad/s] and wob [N]; parameters: every DrillString parameter (the string as section slots,
-sensors, damping, friction, mesh) and every TopDrive parameter; outputs: DrillString's (bit_speed, bit_torque,
+sensors, damping, friction, mesh, the well) and every TopDrive parameter; outputs: DrillString's (bit_speed, bit_torque,
 surface_torque, ..., the virtual sensors), the top drive's quill_speed, motor_torque and setpoint_error.
 """
 
@@ -11,7 +11,7 @@ from pythonfmu import DefaultExperiment
 # see DrillString.py for why the shared base is imported as Fmi2Slave
 from fmi_plumbing import CoreSlave as Fmi2Slave
 from fmi_plumbing import (check_sensors, declare_gains, declare_inputs, declare_parameters, declare_string_outputs,
-                          declare_topdrive_outputs, fe_string, sensor_depths, topdrive_params)
+                          declare_topdrive_outputs, fe_string, sensor_depths, survey_error, topdrive_params)
 
 
 class DrillingSystem(Fmi2Slave):
@@ -39,9 +39,13 @@ class DrillingSystem(Fmi2Slave):
     def make_stepper(self, p):
         from drillstring.integrate.stepper import Stepper
 
-        stepper = Stepper(*fe_string("DrillingSystem", p), h=p["h"], topdrive=topdrive_params("DrillingSystem", p))
+        system, friction, contact = fe_string("DrillingSystem", p)
+        stepper = Stepper(system, friction, h=p["h"], topdrive=topdrive_params("DrillingSystem", p), contact=contact)
         check_sensors(stepper, sensor_depths(p))
         return stepper
+
+    def string_error(self, name, value):
+        return survey_error(value) if name == "well.survey" else None
 
     def advance(self, stepper, n, u):
         stepper.advance(n, speed_setpoint=u["speed_setpoint"], wob=u["wob"])

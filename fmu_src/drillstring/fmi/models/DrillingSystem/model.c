@@ -5,7 +5,7 @@
 #include "model_variables.h"
 
 #define DS_SENSORS N_sensor_depth
-#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS]; ds_topdrive td;
+#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS]; double hook0; ds_topdrive td;
 #define DS_TOP_DRIVEN   /* model_step and the scalar outputs are this file's */
 #include "fe_string.h"
 #include "topdrive_model.h"
