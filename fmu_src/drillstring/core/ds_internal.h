@@ -54,8 +54,9 @@ struct ds_stepper {
      * the top node; x_rel = Phi q, Phi' M Phi = I, Phi' K Phi = diag(lam) */
     int modal;
     double alpha, beta, J_total;
-    double *phi;                             /* nf x nf, mode k at phi + k nf (free nodes top -> bit) */
-    double *lam, *inv_s, *gb, *eb, *bb, *r1, *cm, *pm;  /* pm = Phi' M_f 1 (reset: every node at rest) */  /* per mode: lambda, 1/s, phi_k[bit], theta h g/s, b = Phi' m_r, phi_k[node 1], c_k */
+    double *phi;                             /* n_free x n_free, node-major: phi[i n_free + k] = mode k at free node i */
+    double *lam, *inv_s, *gb, *eb, *bb, *pm; /* per mode: lambda, 1/s, phi_k[bit], theta h g/s, b = Phi' m_r,
+                                              * pm = Phi' M_f 1 (reset: every node at rest) */
     ds_contact *ct;                          /* wall contact of a well (ds_stepper_set_well), or NULL */
 };
 

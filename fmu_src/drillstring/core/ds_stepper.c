@@ -161,7 +161,8 @@ double ds_numerical_dissipated(const ds_stepper *st) { return st->state[2 * st->
 
 static double modal_node(const ds_stepper *st, const double *coord, int i) {  /* relative value at free node i */
     double s = 0.0;
-    for (int k = 0; k < st->nf; k++) s += st->phi[(size_t)k * st->nf + i] * coord[k];
+    const double *ph = st->phi + (size_t)i * st->nf;
+    for (int k = 0; k < st->nf; k++) s += ph[k] * coord[k];
     return s;
 }
 static double node_speed(const ds_stepper *st, int i) {
