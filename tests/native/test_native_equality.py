@@ -146,32 +146,26 @@ def test_native_topdrive_equals_python_stepper(open_fmu, fmi, case):
     assert f.get("kp_used") == gain("kp")() and f.get("ki_used") == gain("ki")()
 
 
-@pytest.fixture(scope="module")
-def modal_fmu(native_build, tmp_path_factory):
-    import zipfile
-
-    out = tmp_path_factory.mktemp("modal")
-    p = native_build.build(out, only=["DrillString"], versions=(2,), quiet=True, form="modal")[0]
-    d = out / "unzipped"
-    with zipfile.ZipFile(p) as z:
-        z.extractall(d)
-    return d
-
-
-def test_native_modal_form_equals_the_tridiagonal_form(modal_fmu, open_fmu):
-    """Build option form = "modal" (the core's modal form, faster per step): the Fig. 6 run (40 s, through the
-    first stick-slip cycles) equals the shipped tridiagonal form to 1e-9 of each output's peak."""
-    from native_helpers import Native
-
-    m = Native(modal_fmu, 2).init(rotary_speed=7.33, wob=40e3)
-    f = open_fmu("DrillString", 2).init(rotary_speed=7.33, wob=40e3)
-    a, b = {k: [] for k in STRING_OUT}, {k: [] for k in STRING_OUT}
+def test_native_tridiagonal_form_equals_the_modal_form(open_fmu):
+    """The shipped DrillString steps in the modal form (solver_form = auto); solver_form = tridiagonal gives the
+    tridiagonal form of the same scheme.  The Fig. 6 run (40 s, through the first stick-slip cycles): the two agree
+    to the accuracy docs/native_fmus.md states, 1e-9 of each output's peak (bit speed, torques, twist, energy
+    dissipated, the 16 sensors), with the same stick/slip sequence."""
+    m = open_fmu("DrillString", 2).init(rotary_speed=7.33, wob=40e3)
+    f = open_fmu("DrillString", 2).init(rotary_speed=7.33, wob=40e3, solver_form=1)
+    a, b = {k: [] for k in STRING_OUT + ("bit_mode",)}, {k: [] for k in STRING_OUT + ("bit_mode",)}
+    sa, sb = [], []
     for _ in range(4000):
         m.step(0.01)
         f.step(0.01)
-        for k in STRING_OUT:
+        for k in a:
             a[k].append(m.get(k))
             b[k].append(f.get(k))
-    a["sensor_speed"], b["sensor_speed"] = [m.sensors()], [f.sensors()]
-    m.free()
+        sa.append(m.sensors())
+        sb.append(f.sensors())
+    assert m.log == [] and f.log == []
+    assert a.pop("bit_mode") == b.pop("bit_mode")
+    a["sensors"], b["sensors"] = np.array(sa), np.array(sb)
     assert_same(a, b, tol=1e-9)
+    with pytest.raises(AssertionError):   # and they are two forms, not one
+        assert_same(a, b)

@@ -240,6 +240,10 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
        lower=0.0, scenario="damping.beta", fmu="rayleigh_beta", models=("DrillString",), fmu_range=(0.0, 10.0)),
     _p("fmu.lumped_mass", "", False, "false: consistent FE mass matrix (default); true: lumped (diagonal) mass "
        "matrix", fmu="lumped_mass", models=("DrillString",)),
+    _p("fmu.solver_form", "", "auto", "the stepper's form (the same scheme): auto = the modal form where it applies "
+       "(friction at the bit only, no wall contact), else the tridiagonal one; tridiagonal = always the tridiagonal "
+       "LDL' form (agreement: docs/native_fmus.md)", fmu="solver_form", models=("DrillString",),
+       choices=("auto", "tridiagonal"), fmu_codes=(0, 1), fmu_range=(0, 1)),
     _p("damping.c_hat", "N.m.s/rad/m", 0.0378,
        "viscous damping per unit pipe length of the lumped model (c_p = c_hat L_p/4, c_b = c_hat L_p/8)",
        lower=0.0, scenario="damping.c_hat", fmu="c_hat", models=("DrillStringLumped",), fmu_range=(0.0, 10000.0)),

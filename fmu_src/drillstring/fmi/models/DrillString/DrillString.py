@@ -42,7 +42,8 @@ class DrillString(Fmi2Slave):
         else:
             damping = Rayleigh(p["rayleigh_alpha"], p["rayleigh_beta"])
         system = fe_system(geometry, damping, mass="lumped" if p["lumped_mass"] else "consistent")
-        stepper = Stepper(system, bit_friction("DrillString", p), h=p["h"])
+        # the form as the native FMU chooses it (model.c, string_modal): modal unless solver_form = 1 (tridiagonal)
+        stepper = Stepper(system, bit_friction("DrillString", p), h=p["h"], modal=p["solver_form"] == 0)
         check_sensors(stepper, sensor_depths(p))
         return stepper
 

@@ -11,9 +11,6 @@
 #define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS];
 #include "string_model.h"
 
-#ifndef DS_MODAL
-#define DS_MODAL 0   /* tridiagonal LDL' form (the pythonfmu FMU's); 1: modal form (build option form = "modal") */
-#endif
 
 #ifdef VR_n_sections
 #define N_SLOTS(val) ((int)(val)[VR_n_sections])   /* FMI 3.0: the current size of the section arrays */
@@ -59,6 +56,11 @@ static int string_sections(const double *val, ds_section *s, ds_error *e)
 #endif
     return used;
 }
+
+/* the stepper's form (parameter solver_form; DrillString.py's make_stepper chooses the same way): the modal form
+ * (0 auto) unless the tridiagonal one is asked for (1).  The modal form carries friction at the bit only: contact
+ * along the string (a well) needs the tridiagonal form. */
+static int string_modal(const double *val) { return val[VR_solver_form] == 0.0; }
 
 /* the sensor depths into m, each checked on the string (ds_sensor); DS_ERR naming sensors[k].depth */
 static int string_sensors(ds_model *m, const double *val, ds_error *e)
@@ -113,7 +115,7 @@ ds_model *model_new(const double *val, double t0, ds_error *e)
     }
     string_friction(val, &fr);
     opt.theta = 0.5;
-    opt.modal = DS_MODAL;   /* build option form = "modal": the core's modal form of the same trapezoidal scheme */
+    opt.modal = string_modal(val);
     m = model_wrap(m, ds_stepper_new_opt(&c, &fr, NULL, m->h, t0, &opt, e));   /* the stepper copies the chain */
     free(mem);
     if (m && string_sensors(m, val, e)) {
