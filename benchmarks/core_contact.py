@@ -39,6 +39,7 @@ def cases():
     for kop in (500.0, 1200.0, 1800.0):
         out[f"J well, kick-off {kop:g} m"] = Well(Profile(kickoff_depth=kop, hold_inclination=deg(60.0)),
                                                   Hole(shoe_depth=800.0))
+    out["vertical, modal form"] = None   # the form the DrillString FMU ships where no well is set
     out["top drive (stiff), vertical"] = None
     out["top drive (stiff), J well 500 m"] = out["J well, kick-off 500 m"]
     return out
@@ -65,7 +66,7 @@ def main() -> None:
 
     td = TopDriveParams.for_string(g, mode="stiff")
     steppers = {name: Stepper(system, BitRockFriction(), contact=None if w is None else w.contact(g),
-                              topdrive=td if name.startswith("top drive") else None)
+                              topdrive=td if name.startswith("top drive") else None, modal=name.endswith("modal form"))
                 for name, w in cases().items()}
     n = int(round(args.t_end / 5e-4))
     om, wb, ld = np.array([7.33]), np.array([40e3]), np.zeros(1)
@@ -160,5 +161,7 @@ def _stuck_share(st, n, om, wb, ld) -> float:
 if __name__ == "__main__":
     from _results import record
 
-    with record("core_contact", "C core: the wall-contact solve per step (paper string in deviated wells)"):
+    with record("core_contact", "C core: the wall-contact solve per step (paper string in deviated wells)",
+                note="Ratios: CPU time per step over the vertical tridiagonal case's (the top-drive cases: over the "
+                     "top-drive vertical case) in the same run; target for the deviated cases <= 3x."):
         main()

@@ -25,19 +25,26 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = sorted((ROOT / "fmu_src" / "drillstring" / "core").glob("ds*.c"))   # the core's C files (not _dscore_pyinit.c)
 
 
+def use_core_build(flags: str = "-O2") -> Path:
+    """Compile the C core with ``flags`` into a temporary library and make this process's drillstring load it
+    (call before importing drillstring).  Returns the library's path."""
+    lib = Path(tempfile.mkdtemp()) / "libdscore_bench.so"
+    cc = os.environ.get("CC", "cc")
+    subprocess.run([cc, "-std=c99", *shlex.split(flags), "-fPIC", "-shared", "-o", str(lib), *map(str, SRC), "-lm"],
+                   check=True)
+    os.environ["DRILLSTRING_DSCORE_LIB"] = str(lib)
+    sys.path.insert(0, str(ROOT / "fmu_src"))
+    return lib
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--flags", default="-O2")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--t-end", type=float, default=110.0)
     args = ap.parse_args()
-    tmp = Path(tempfile.mkdtemp())
-    lib = tmp / "libdscore_bench.so"
     cc = os.environ.get("CC", "cc")
-    subprocess.run([cc, "-std=c99", *shlex.split(args.flags), "-fPIC", "-shared", "-o", str(lib), *map(str, SRC), "-lm"],
-                   check=True)
-    os.environ["DRILLSTRING_DSCORE_LIB"] = str(lib)
-    sys.path.insert(0, str(ROOT / "fmu_src"))
+    lib = use_core_build(args.flags)
     import ctypes as C
 
     import numpy as np
@@ -73,6 +80,64 @@ def main() -> None:
                   f"real-time factor {args.t_end / med:8.0f}x (CPU time: {med_cpu / n * 1e9:7.1f} ns/step), "
                   f"setup {setup * 1e3:7.1f} ms  "
                   f"(runs: {', '.join(f'{x:.3f}' for x in times)} s)")
+
+    sweep(args.repeat)
+
+
+SWEEP_ELEMENTS = (96, 192, 384, 750, 1000, 1500, 2000, 3000, 4000)
+
+
+def sweep(repeat: int, t_end: float = 2.0) -> None:
+    """Cost per step (thread CPU time, median of ``repeat`` runs of ``t_end`` s from the Fig. 6 start) against the
+    element count (the paper string split 2:1 between pipe and collars), both forms at theta 1/2; the plot goes to
+    docs/results/core_step_elements.png."""
+    import time
+
+    import numpy as np
+
+    from drillstring.model.damping import Rayleigh
+    from drillstring.model.fe import fe_system
+    from drillstring.model.friction import BitRockFriction
+    from drillstring.model.geometry import paper_string
+    from drillstring.integrate.stepper import Stepper
+
+    print(f"cost per step against the element count ({t_end:g} s runs, CPU time, median of {repeat}; setup = "
+          "Stepper construction)")
+    cost = {False: [], True: []}
+    for n_el in SWEEP_ELEMENTS:
+        pe = round(n_el * 2 / 3)
+        system = fe_system(paper_string(pe, n_el - pe), Rayleigh.from_ratio(0.03))
+        for modal in (False, True):
+            c = time.thread_time()
+            st = Stepper(system, BitRockFriction(), modal=modal)
+            setup = time.thread_time() - c
+            n = int(round(t_end / st.h))
+            runs = []
+            for _ in range(repeat):
+                st.reset(7.33)
+                c = time.thread_time()
+                st._run(n, np.array([7.33]), np.array([40e3]), np.zeros(1))
+                runs.append(time.thread_time() - c)
+            cost[modal].append(float(np.median(runs)) / n)
+            print(f"{n_el:5d} elements, {'modal      ' if modal else 'tridiagonal'}: {cost[modal][-1] * 1e9:8.1f} ns/step, "
+                  f"setup {setup * 1e3:8.1f} ms")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for modal, label in ((False, "tridiagonal (LDL')"), (True, "modal")):
+        ax.loglog(SWEEP_ELEMENTS, np.array(cost[modal]) * 1e6, "o-", label=label)
+    ax.set_xlabel("elements")
+    ax.set_ylabel("cost per internal step [us] (CPU time)")
+    ax.set_title("C core, paper string, theta 1/2, portable -O2")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    out = ROOT / "docs" / "results" / "core_step_elements.png"
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    print(f"wrote {out.relative_to(ROOT)}")
 
 
 if __name__ == "__main__":

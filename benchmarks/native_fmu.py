@@ -1,19 +1,24 @@
 #!/usr/bin/env python
-"""The native DrillString FMU (C, no Python): real-time factor and first-step latency.
+"""The native DrillString FMU (C, no Python): real-time factors, the FMI layer's cost, first-step latency, each
+beside a bound measured in the same run.
 
     python benchmarks/native_fmu.py [--repeat 3] [--fmi 2]
 
 Case: the paper's 110 s run: rotary speed ramp 0 -> 7.33 rad/s over 10 s then constant, wob 40 kN, xi 0.03,
-64 + 32 elements (97 nodes), internal step 0.5 ms, FMUs built by fmu_src/drillstring/fmi/native_build.py
-(portable -O2, as shipped).  Measured:
+64 + 32 elements (97 nodes), internal step 0.5 ms, the shipped FMU (fmu_src/drillstring/fmi/native_build.py,
+portable -O2), once as shipped (solver_form = auto: the modal form) and once with solver_form = tridiagonal.
+Measured:
 
+* the core's own speed: the same case through the C core compiled the same way (-O2), one ds_stepper_advance
+  call over the 110 s with the ramp as a per-step sequence, in the same form (the bound of the C host figures);
 * C host (tests/c_host/native_host.c, no Python in the process): per communication step one set of the rotary
-  speed, one doStep, one get of five outputs; at 10 ms and 1 ms;
+  speed, one doStep, one get of five outputs; at 10 ms and 1 ms; the FMI layer's cost per communication step =
+  (C host wall - core wall) / communication steps;
 * fmpy (FMU2Slave / FMU3Slave, ctypes arrays allocated once): the same per-step calls, at 10 ms;
 * instantiate -> end of the first doStep (10 ms) in the C host, at 96 and at 2000 elements (1334 + 666).
 
-Each figure is the median of --repeat runs.  Real-time factor = simulated seconds / wall seconds.  The last line
-is one JSON object with every figure.  Nothing is asserted: the machine may be busy.
+Each figure is the median of --repeat runs; the forms' runs alternate.  Real-time factor = simulated seconds /
+wall seconds.  The last line is one JSON object with every figure.  Nothing is asserted: the machine may be busy.
 """
 
 from __future__ import annotations
@@ -33,7 +38,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 T_END, OMEGA, RAMP, WOB = 110.0, 7.33, 10.0, 40e3
 OUTPUTS = ("bit_speed", "bit_torque", "surface_torque", "twist", "energy_dissipated")
-TARGETS = {"c_host_10ms": 2000.0, "c_host_1ms": 1500.0, "fmpy_10ms": 1000.0, "first_step_96_s": 0.020}
+FORMS = {"modal": 0, "tridiagonal": 1}   # solver_form codes
+BIG = {"section[1].elements": 1334, "section[2].elements": 666}
 
 
 def native_build():
@@ -55,15 +61,37 @@ def meta(d: Path):
     return token, vr
 
 
-def host_run(host, fmi, d, dt, stop=T_END):
+def host_run(host, fmi, d, dt, stop=T_END, form="modal", params=None):
     token, vr = meta(d)
+    ints = {"solver_form": FORMS[form], **(params or {})}
     lib = d / "binaries" / ("linux64" if fmi == 2 else "x86_64-linux") / "DrillString.so"
     cmd = [str(host), str(fmi), str(lib), token, repr(stop), repr(dt), f"r:{vr['wob']}=40000",
-           f"ramp:{vr['rotary_speed']}={OMEGA}:{RAMP}", *[f"o:{vr[o]}" for o in OUTPUTS]]
+           f"ramp:{vr['rotary_speed']}={OMEGA}:{RAMP}", *[f"i:{vr[k]}={v}" for k, v in ints.items()],
+           *[f"o:{vr[o]}" for o in OUTPUTS]]
     out = subprocess.run(["env", "-i", *cmd], capture_output=True, text=True, check=True).stdout
     line = [x for x in out.splitlines() if x.startswith("timing")][0]
     kv = dict(p.split("=") for p in line.split()[1:])
     return float(kv["instantiate_to_first_step_s"]), float(kv["run_s"])
+
+
+def core_run(form):
+    """Wall seconds of the C core (this process's -O2 build) for the same case in one advance call."""
+    import numpy as np
+
+    from drillstring.integrate.stepper import Stepper
+    from drillstring.model.damping import Rayleigh
+    from drillstring.model.fe import fe_system
+    from drillstring.model.friction import BitRockFriction
+    from drillstring.model.geometry import paper_string
+
+    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.03)), BitRockFriction(), modal=form == "modal")
+    n = int(round(T_END / st.h))
+    t = (np.arange(n) + 1) * st.h   # the host sets the ramp's value at the start of each 10 ms step; same cost
+    om = OMEGA * np.minimum(1.0, t / RAMP)
+    st.reset(0.0)
+    t0 = time.perf_counter()
+    st._run(n, om, np.array([WOB]), np.zeros(1))
+    return time.perf_counter() - t0
 
 
 def fmpy_run(fmi, d, dt):
@@ -117,50 +145,62 @@ def fmpy_run(fmi, d, dt):
     return wall
 
 
+def median_of(repeat, f):
+    return statistics.median(f() for _ in range(repeat))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--fmi", type=int, choices=(2, 3), default=2)
-    ap.add_argument("--form", choices=("tridiagonal", "modal"), default="tridiagonal",
-                    help="DrillString stepping form of the build (default tridiagonal, as shipped)")
     a = ap.parse_args(argv)
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from core_step import use_core_build
+
+    use_core_build("-O2")
     nb = native_build()
-    res = {"fmi": a.fmi, "form": a.form}
-    try:
-        res["load_average_1min"] = float(open("/proc/loadavg").read().split()[0])
-    except OSError:
-        pass
+    res = {"fmi": a.fmi}
+    n_int = T_END / 5e-4
     with tempfile.TemporaryDirectory(prefix="native_bench_") as td:
         td = Path(td)
         host = td / "native_host"
         subprocess.run(["gcc", "-std=c99", "-O2", str(ROOT / "tests/c_host/native_host.c"), "-o", str(host), "-ldl"],
                        check=True)
-        small = nb.build(td / "b96", 64, 32, only=["DrillString"], versions=(a.fmi,), quiet=True, form=a.form)[0]
-        big = nb.build(td / "b2000", 1334, 666, only=["DrillString"], versions=(a.fmi,), quiet=True, form=a.form)[0]
-        d96, d2000 = unzip(small, td / "u96"), unzip(big, td / "u2000")
-        for dt, key in ((0.01, "c_host_10ms"), (0.001, "c_host_1ms")):
-            walls = [host_run(host, a.fmi, d96, dt)[1] for _ in range(a.repeat)]
-            w = statistics.median(walls)
-            res[key] = T_END / w
-            res[key.replace("c_host", "ns_per_internal_step")] = w / (T_END / 5e-4) * 1e9
-            print(f"C host, {dt * 1e3:g} ms steps: {w:.3f} s wall for {T_END:g} s -> {T_END / w:.0f}x real time "
-                  f"({w / (T_END / 5e-4) * 1e9:.0f} ns per internal step incl. FMI calls)  target >= {TARGETS[key]:g}x")
-        res["fmi_overhead_us_per_comm_step"] = (T_END / res["c_host_1ms"] - T_END / res["c_host_10ms"]) / \
-            (T_END / 0.001 - T_END / 0.01) * 1e6
-        print(f"FMI layer + host: {res['fmi_overhead_us_per_comm_step']:.3f} us per communication step "
-              "(set, doStep, get of 5 outputs; from the 1 ms - 10 ms difference)")
-        walls = [fmpy_run(a.fmi, d96, 0.01) for _ in range(a.repeat)]
-        w = statistics.median(walls)
-        res["fmpy_10ms"] = T_END / w
-        print(f"fmpy, 10 ms steps: {w:.3f} s wall -> {T_END / w:.0f}x real time  target >= {TARGETS['fmpy_10ms']:g}x")
-        for d, n, key in ((d96, 96, "first_step_96_s"), (d2000, 2000, "first_step_2000_s")):
-            firsts = [host_run(host, a.fmi, d, 0.01, stop=0.01)[0] for _ in range(max(a.repeat, 5))]
-            res[key] = statistics.median(firsts)
-            print(f"instantiate -> end of first doStep (10 ms), {n} elements: {res[key] * 1e3:.3f} ms"
-                  + (f"  target <= {TARGETS[key] * 1e3:g} ms" if key in TARGETS else ""))
-        walls = [host_run(host, a.fmi, d2000, 0.01, stop=20.0)[1] for _ in range(a.repeat)]
-        res["c_host_10ms_2000_elements"] = 20.0 / statistics.median(walls)
-        print(f"C host, 10 ms steps, 2000 elements: {res['c_host_10ms_2000_elements']:.0f}x real time")
+        d = unzip(nb.build(td / "b", only=["DrillString"], versions=(a.fmi,), quiet=True)[0], td / "u")
+        for form in FORMS:
+            r = res[form] = {}
+            r["core_s"] = median_of(a.repeat, lambda: core_run(form))
+            for dt, key in ((0.01, "c_host_10ms_s"), (0.001, "c_host_1ms_s")):
+                r[key] = median_of(a.repeat, lambda: host_run(host, a.fmi, d, dt, form=form)[1])
+            r["fmpy_10ms_s"] = median_of(a.repeat, lambda: fmpy_run(a.fmi, d, 0.01)) if form == "modal" else None
+            for n, params, key in ((96, None, "first_step_96_s"), (2000, BIG, "first_step_2000_s")):
+                r[key] = median_of(max(a.repeat, 3), lambda: host_run(host, a.fmi, d, 0.01, 0.01, form, params)[0])
+            r["c_host_10ms_2000_s_for_20s"] = median_of(a.repeat, lambda: host_run(host, a.fmi, d, 0.01, 20.0, form,
+                                                                                  BIG)[1])
+            print(f"--- solver_form = {form} ({'as shipped' if form == 'modal' else 'tridiagonal build'}), "
+                  "96 elements, 110 s")
+            print(f"core alone (same form, -O2, one advance call): {r['core_s']:.3f} s -> {T_END / r['core_s']:.0f}x "
+                  f"real time ({r['core_s'] / n_int * 1e9:.0f} ns per internal step)")
+            for key, dt in (("c_host_10ms_s", 10), ("c_host_1ms_s", 1)):
+                print(f"C host, {dt} ms steps: {r[key]:.3f} s -> {T_END / r[key]:.0f}x real time = "
+                      f"{r['core_s'] / r[key]:.2f}x the core's speed" + ("  (target >= 0.8x)" if dt == 10 else ""))
+            r["fmi_us_per_comm_step_1ms"] = (r["c_host_1ms_s"] - r["core_s"]) / (T_END / 0.001) * 1e6
+            print(f"FMI layer + host at 1 ms: {r['fmi_us_per_comm_step_1ms']:.3f} us per communication step "
+                  "((C host - core) / 110000 steps: set, doStep, get of 5 outputs)")
+            if r["fmpy_10ms_s"]:
+                print(f"fmpy, 10 ms steps: {r['fmpy_10ms_s']:.3f} s -> {T_END / r['fmpy_10ms_s']:.0f}x real time = "
+                      f"{r['c_host_10ms_s'] / r['fmpy_10ms_s']:.2f}x the C host  (target >= 0.7x)")
+            print(f"instantiate -> end of first doStep (10 ms): {r['first_step_96_s'] * 1e3:.2f} ms at 96 elements, "
+                  f"{r['first_step_2000_s'] * 1e3:.1f} ms at 2000 elements")
+            print(f"C host, 10 ms steps, 2000 elements (20 s): {20.0 / r['c_host_10ms_2000_s_for_20s']:.0f}x real time")
+        m, t = res["modal"], res["tridiagonal"]
+        print(f"--- shipped (modal) vs tridiagonal, 110 s paper case in the C host at 10 ms: "
+              f"{t['c_host_10ms_s'] / m['c_host_10ms_s']:.2f}x faster (target >= 2x); at 1 ms "
+              f"{t['c_host_1ms_s'] / m['c_host_1ms_s']:.2f}x; the cores alone {t['core_s'] / m['core_s']:.2f}x")
+    try:
+        res["load_average_1min"] = float(open("/proc/loadavg").read().split()[0])
+    except OSError:
+        pass
     print(json.dumps(res))
     return 0
 

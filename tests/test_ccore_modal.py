@@ -1,8 +1,12 @@
 """The modal form of the C core (ds_options.modal) against the tridiagonal form it must equal.
 
 Same scheme, same exact friction: only rounding and the accuracy of the basis (Sturm bisection + inverse
-iteration, eigenvalues from element-wise Rayleigh quotients) separate them.  Stated accuracy at 96 elements
-over the 20 s Fig. 6 start: 1e-9 of the peak on bit speed, surface torque, twist and bit torque."""
+iteration, eigenvalues from element-wise Rayleigh quotients) separate them.  Stated accuracy (docs/native_fmus.md,
+the DrillString FMU's form): 1e-9 of the peak on bit speed, surface torque, twist and bit torque over the 20 s Fig. 6
+start (also mixed/lumped mass, slip-rate friction, a WOB step, theta 0.51); 1e-10 over the full 110 s paper case (96
+elements); 1e-9 with the string driven by the stiff top drive; 1e-6 at 2000 elements over 20 s.  The modal form's
+damping work (from the per-mode energy identity) equals the tridiagonal form's element-wise booking to 1e-11 of the
+input work at 96 elements."""
 
 import math
 
@@ -95,3 +99,59 @@ def test_modal_refusals():
     st = Stepper(fe_system(paper_string(8, 4)), BitRockFriction(), modal=True)
     st.advance(100, OMEGA, W)
     assert math.isfinite(st.bit_speed)
+
+
+def outputs(st):
+    return [st.bit_speed, st.surface_torque, st.twist, st.bit_torque, st.bit_mode]
+
+
+def assert_forms_agree(rows, tol):
+    rows = np.array(rows)   # (samples, form, output): form 0 modal, 1 tridiagonal
+    for c in range(4):
+        peak = np.max(np.abs(rows[:, 1, c]))
+        assert np.max(np.abs(rows[:, 0, c] - rows[:, 1, c])) <= tol * peak, c
+    assert np.array_equal(rows[:, 0, 4], rows[:, 1, 4])   # the same stick/slip sequence
+    assert (rows[:, 1, 4] == 0).any() and (rows[:, 1, 4] == 1).any()
+
+
+def ramp_pair(system, t_end, every=20):
+    """The paper case: ramp 0 -> 7.33 rad/s over 10 s, 40 kN, both forms, sampled every ``every`` steps."""
+    pair = Stepper(system, BitRockFriction(), modal=True), Stepper(system, BitRockFriction())
+    rows = []
+    for k in range(int(round(t_end / pair[0].h)) // every):
+        om = OMEGA * min(1.0, (k + 1) * every * pair[0].h / 10.0)
+        for st in pair:
+            st.advance(every, om, W)
+        rows.append([outputs(st) for st in pair])
+    return pair, rows
+
+
+@pytest.mark.parametrize("elements, t_end, tol", [((64, 32), 110.0, 1e-10), ((1334, 666), 20.0, 1e-6)])
+def test_modal_form_accuracy_on_the_paper_case(elements, t_end, tol):
+    (a, b), rows = ramp_pair(fe_system(paper_string(*elements), Rayleigh.from_ratio(0.03)), t_end)
+    assert_forms_agree(rows, tol)
+    ea, eb = a.energy, b.energy
+    assert abs(ea["balance_residual"]) <= 1e-12 * ea["input_work"]
+    assert ea["damping_dissipated"] == pytest.approx(eb["damping_dissipated"], rel=10 * tol)
+    if elements == (64, 32):   # the damping work of the energy identity against the element-wise booking
+        assert abs(ea["damping_dissipated"] - eb["damping_dissipated"]) <= 1e-11 * eb["input_work"]
+
+
+def test_modal_form_accuracy_with_the_top_drive():
+    """The DrillString FMU's case in the drilling system: the stiff top drive drives the string's top (1 ms
+    Jacobi-style exchange as a co-simulation master does), 40 s through the first stick-slip cycles."""
+    from drillstring.model.topdrive import topdrive_system
+
+    g = paper_string()
+    p = TopDriveParams.for_string(g, mode="stiff")
+    system = fe_system(g, Rayleigh.from_ratio(0.03))
+    pairs = [(Stepper(topdrive_system(p), None, topdrive=p), Stepper(system, BitRockFriction(), modal=modal))
+             for modal in (True, False)]
+    rows = []
+    for _ in range(40000):
+        for td, ds in pairs:
+            td.advance(2, speed_setpoint=OMEGA, load_torque=ds.surface_torque)
+            ds.advance(2, td.rotary_speed, W)
+        if _ % 10 == 9:
+            rows.append([outputs(ds) for _, ds in pairs])
+    assert_forms_agree(rows, 1e-9)

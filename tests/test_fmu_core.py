@@ -61,7 +61,8 @@ def test_drillstring_fmu_equals_core_run(fmus):
     got = run(f, ramp_inputs, OUT + sensors, dt, n)
     modes = f.get("bit_mode")
     f.free()
-    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.05)), BitRockFriction())
+    # like with like: the FMU steps in the modal form (solver_form = auto), so does this core run
+    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.05)), BitRockFriction(), modal=True)
     want, speeds = core_rows(st, n, 20, depths)
     assert_same(got[:, :5], want)
     assert_same(got[:, 5:], speeds)
@@ -98,10 +99,12 @@ def test_topdrive_fmu_equals_core_run(fmus):
     assert_same(got, np.array(want))
 
 
-def test_variable_communication_steps_equal_core_run(fmus):
+@pytest.mark.parametrize("solver_form, modal", [(0, True), (1, False)])
+def test_variable_communication_steps_equal_core_run(fmus, solver_form, modal):
+    """Each solver_form equals the core in that form (auto: modal; tridiagonal)."""
     f = Fmu(fmus["DrillString"])
-    assert f.initialize() == 0
-    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.03)), BitRockFriction())
+    assert f.initialize(solver_form=solver_form) == 0
+    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.03)), BitRockFriction(), modal=modal)
     steps = [0.0005, 0.01, 0.0025, 0.1, 0.001, 0.05] * 20
     for k, dt in enumerate(steps):
         u = {"rotary_speed": 5.0, "wob": 30e3 + 100 * k}

@@ -165,6 +165,27 @@ static double modal_node(const ds_stepper *st, const double *coord, int i) {  /*
     for (int k = 0; k < st->nf; k++) s += ph[k] * coord[k];
     return s;
 }
+/* ds_sensor between free nodes i and i + 1 in the modal form: both rows in one pass, in four independent sums
+ * (speed (1 - w) v_i + w v_{i+1}, torque k (u_i - u_{i+1}); a sensor is read after every communication step) */
+static void modal_sensor(const ds_stepper *st, int i, double w, double *speed, double *torque) {
+    const int nf = st->nf;
+    const double *a = st->phi + (size_t)i * nf, *b = a + nf, *q = U(st), *v = V(st);
+    double sv0 = 0.0, sv1 = 0.0, su0 = 0.0, su1 = 0.0, wa = 1.0 - w;
+    int k;
+    for (k = 0; k + 1 < nf; k += 2) {
+        sv0 += (wa * a[k] + w * b[k]) * v[k];
+        sv1 += (wa * a[k + 1] + w * b[k + 1]) * v[k + 1];
+        su0 += (a[k] - b[k]) * q[k];
+        su1 += (a[k + 1] - b[k + 1]) * q[k + 1];
+    }
+    if (k < nf) {
+        sv0 += (wa * a[k] + w * b[k]) * v[k];
+        su0 += (a[k] - b[k]) * q[k];
+    }
+    *speed = SC(st)[DS_I_OMEGA0] + (sv0 + sv1);
+    *torque = st->kel[i + 1] * (su0 + su1);
+}
+
 static double node_speed(const ds_stepper *st, int i) {
     if (st->modal) {
         if (i == 0) return SC(st)[DS_I_OMEGA0];
@@ -545,6 +566,10 @@ int ds_sensor(const ds_stepper *st, double depth, double *speed, double *torque,
         if (pos[mid] >= x) lo = mid; else hi = mid;
     }
     double w = (pos[lo] - x) / (pos[lo] - pos[lo + 1]);
+    if (st->modal && lo > 0 && !(lo + 1 == n - 1 && SC(st)[DS_I_MODE] == 0.0)) {
+        modal_sensor(st, lo - 1, w, speed, torque);   /* both nodes free, the bit not held */
+        return DS_OK;
+    }
     *speed = (1.0 - w) * node_speed(st, lo) + w * node_speed(st, lo + 1);
     *torque = st->kel[lo] * (node_angle(st, lo) - node_angle(st, lo + 1));
     return DS_OK;
