@@ -4,7 +4,7 @@
     python benchmarks/fmu_overhead.py [--fmu build/fmus/DrillString.fmu]
 
 Case: rotary speed ramp 0 -> 7.33 rad/s over 10 s then constant, wob 40 kN, xi 0.03, 110 s, 64 + 32
-elements, internal step 0.5 ms.  The FMU is driven the way an importer drives it: per communication
+elements, internal step 0.5 ms, both in the modal form (the FMU's solver_form = auto).  The FMU is driven the way an importer drives it: per communication
 step one fmi2SetReal of the two inputs, one fmi2DoStep and one fmi2GetReal of five outputs, through
 fmpy's FMU2Slave function wrappers with ctypes arrays allocated once (the list-based convenience
 methods are measured too and reported as overhead_ratio_list_api).  The core run makes the same
@@ -123,7 +123,8 @@ def run_core(dt: float):
     from drillstring.model.geometry import paper_string
     from drillstring.integrate.stepper import Stepper
 
-    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(XI)), BitRockFriction())
+    # the FMU's form (solver_form = auto: modal), so that the outputs compare like with like
+    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(XI)), BitRockFriction(), modal=True)
     steps = int(round(dt / st.h))
     st.advance(steps, 0.0, WOB)  # compile / warm the kernel outside the timing
     st.reset()

@@ -6,7 +6,8 @@ beside a bound measured in the same run.
 
 Case: the paper's 110 s run: rotary speed ramp 0 -> 7.33 rad/s over 10 s then constant, wob 40 kN, xi 0.03,
 64 + 32 elements (97 nodes), internal step 0.5 ms, the shipped FMU (fmu_src/drillstring/fmi/native_build.py,
-portable -O2), once as shipped (solver_form = auto: the modal form) and once with solver_form = tridiagonal.
+portable -O2), with solver_form = modal (what auto ships at 96 elements) and = tridiagonal (what it ships above
+400 elements, and the former build).
 Measured:
 
 * the core's own speed: the same case through the C core compiled the same way (-O2), one ds_stepper_advance
@@ -38,7 +39,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 T_END, OMEGA, RAMP, WOB = 110.0, 7.33, 10.0, 40e3
 OUTPUTS = ("bit_speed", "bit_torque", "surface_torque", "twist", "energy_dissipated")
-FORMS = {"modal": 0, "tridiagonal": 1}   # solver_form codes
+FORMS = {"modal": 2, "tridiagonal": 1}   # solver_form codes; as shipped (0 auto): modal at 96 elements, tridiagonal at 2000
 BIG = {"section[1].elements": 1334, "section[2].elements": 666}
 
 
@@ -71,7 +72,8 @@ def host_run(host, fmi, d, dt, stop=T_END, form="modal", params=None):
     out = subprocess.run(["env", "-i", *cmd], capture_output=True, text=True, check=True).stdout
     line = [x for x in out.splitlines() if x.startswith("timing")][0]
     kv = dict(p.split("=") for p in line.split()[1:])
-    return float(kv["instantiate_to_first_step_s"]), float(kv["run_s"])
+    first, run = float(kv["instantiate_to_first_step_s"]), float(kv["run_s"])
+    return first, run - first   # the run after the first step: without the set-up
 
 
 def core_run(form):
@@ -177,24 +179,28 @@ def main(argv=None) -> int:
                 r[key] = median_of(max(a.repeat, 3), lambda: host_run(host, a.fmi, d, 0.01, 0.01, form, params)[0])
             r["c_host_10ms_2000_s_for_20s"] = median_of(a.repeat, lambda: host_run(host, a.fmi, d, 0.01, 20.0, form,
                                                                                   BIG)[1])
-            print(f"--- solver_form = {form} ({'as shipped' if form == 'modal' else 'tridiagonal build'}), "
-                  "96 elements, 110 s")
+            print(f"--- solver_form = {form} ({'as shipped' if form == 'modal' else 'the tridiagonal build'} at 96 "
+                  "elements), the 110 s paper case; C host times after the first step (no set-up)")
             print(f"core alone (same form, -O2, one advance call): {r['core_s']:.3f} s -> {T_END / r['core_s']:.0f}x "
                   f"real time ({r['core_s'] / n_int * 1e9:.0f} ns per internal step)")
             for key, dt in (("c_host_10ms_s", 10), ("c_host_1ms_s", 1)):
-                print(f"C host, {dt} ms steps: {r[key]:.3f} s -> {T_END / r[key]:.0f}x real time = "
-                      f"{r['core_s'] / r[key]:.2f}x the core's speed" + ("  (target >= 0.8x)" if dt == 10 else ""))
-            r["fmi_us_per_comm_step_1ms"] = (r["c_host_1ms_s"] - r["core_s"]) / (T_END / 0.001) * 1e6
+                sim = T_END - dt * 1e-3
+                r[key.replace("_s", "_ratio_to_core")] = ratio = (sim / r[key]) / (T_END / r["core_s"])
+                print(f"C host, {dt} ms steps: {r[key]:.3f} s for {sim:g} s -> {sim / r[key]:.0f}x real time = "
+                      f"{ratio:.2f}x the core's speed" + ("  (target >= 0.8x)" if dt == 10 else ""))
+            r["fmi_us_per_comm_step_1ms"] = (r["c_host_1ms_s"] - r["core_s"] * (T_END - 1e-3) / T_END) / \
+                (T_END / 0.001 - 1) * 1e6
             print(f"FMI layer + host at 1 ms: {r['fmi_us_per_comm_step_1ms']:.3f} us per communication step "
-                  "((C host - core) / 110000 steps: set, doStep, get of 5 outputs)")
+                  "(C host - core) / steps: set, doStep, get of 5 outputs)")
             if r["fmpy_10ms_s"]:
                 print(f"fmpy, 10 ms steps: {r['fmpy_10ms_s']:.3f} s -> {T_END / r['fmpy_10ms_s']:.0f}x real time = "
                       f"{r['c_host_10ms_s'] / r['fmpy_10ms_s']:.2f}x the C host  (target >= 0.7x)")
             print(f"instantiate -> end of first doStep (10 ms): {r['first_step_96_s'] * 1e3:.2f} ms at 96 elements, "
                   f"{r['first_step_2000_s'] * 1e3:.1f} ms at 2000 elements")
-            print(f"C host, 10 ms steps, 2000 elements (20 s): {20.0 / r['c_host_10ms_2000_s_for_20s']:.0f}x real time")
+            print(f"C host, 10 ms steps, 2000 elements (20 s after the first step): "
+                  f"{19.99 / r['c_host_10ms_2000_s_for_20s']:.0f}x real time")
         m, t = res["modal"], res["tridiagonal"]
-        print(f"--- shipped (modal) vs tridiagonal, 110 s paper case in the C host at 10 ms: "
+        print(f"--- modal (shipped at 96 elements) vs tridiagonal, 110 s paper case in the C host at 10 ms: "
               f"{t['c_host_10ms_s'] / m['c_host_10ms_s']:.2f}x faster (target >= 2x); at 1 ms "
               f"{t['c_host_1ms_s'] / m['c_host_1ms_s']:.2f}x; the cores alone {t['core_s'] / m['core_s']:.2f}x")
     try:

@@ -39,7 +39,7 @@ from xml.etree import ElementTree as ET
 from ..core import C_SOURCES as CORE_C
 from ..core import SOURCES as CORE_SOURCES
 from ..model.parameters import FMU_MODELS as MODELS
-from ..model.parameters import (GRID_TOLERANCE, MAX_NODES, MAX_STEPS_NATIVE, POINT_TOLERANCE, START_SPACING_LIMIT, START_TIME_MAX,
+from ..model.parameters import (GRID_TOLERANCE, MAX_NODES, MAX_STEPS_NATIVE, MODAL_AUTO_MAX_NODES, POINT_TOLERANCE, START_SPACING_LIMIT, START_TIME_MAX,
                                 STEP_RELATIVE_TOLERANCE)
 from .build import CHECKOUT, UNITS, default_fmu_dir
 
@@ -229,6 +229,7 @@ def model_variables_h(spec: dict, token: str, fmi: int) -> str:
              "#ifndef MODEL_VARIABLES_H", "#define MODEL_VARIABLES_H", "#include <math.h>",
              f'#define MV_MODEL_ID "{spec["model"]}"', f'#define MV_TOKEN "{token}"',
              f"#define DSI_MAX_NODES {MAX_NODES}",
+             f"#define DSI_MODAL_AUTO_MAX_NODES {MODAL_AUTO_MAX_NODES}",
              f"#define MV_N_VARS {len(vs)}", f"#define MV_N_VALUES {n_values}",
              f"#define MV_N_LOG_CATEGORIES {len(LOG_CATEGORIES)}",
              f"#define DSI_GRID_TOL {GRID_TOLERANCE!r}", f"#define DSI_STEP_REL_TOL {STEP_RELATIVE_TOLERANCE!r}",

@@ -150,6 +150,10 @@ SECTIONS = (("pipe", "drill pipe section (top)"), ("collar", "drill collar secti
 # virtual sensors at measured depths (FMI 2.0 outputs that do not depend on the mesh).  Changing them needs no rebuild.
 SECTION_SLOTS = 8
 MAX_NODES = 2001      # node limit of the DrillString FMUs: 2000 elements (FMI 3.0: the size of node_speed's slot block)
+# DrillString's solver_form = auto takes the modal form up to this many nodes (and no wall contact): its set-up is
+# O(n^2) (bisection + inverse iteration, ~0.1 s at 400 elements, 1-2 s at 2000) and a sensor reads O(n) per step,
+# while the tridiagonal form sets up in O(n); docs/results/core_step.md
+MODAL_AUTO_MAX_NODES = 401
 SENSORS = 16          # the top plus the 13 observation points of the paper's Tables 4, 5, 7 (analysis.protocol), with room
 SLOT_FIELDS = (
     # field, unit, default slot 1, slot 2, slots 3.., bounds (lower, open), FMU range, description
@@ -240,10 +244,10 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
        lower=0.0, scenario="damping.beta", fmu="rayleigh_beta", models=("DrillString",), fmu_range=(0.0, 10.0)),
     _p("fmu.lumped_mass", "", False, "false: consistent FE mass matrix (default); true: lumped (diagonal) mass "
        "matrix", fmu="lumped_mass", models=("DrillString",)),
-    _p("fmu.solver_form", "", "auto", "the stepper's form (the same scheme): auto = the modal form where it applies "
-       "(friction at the bit only, no wall contact), else the tridiagonal one; tridiagonal = always the tridiagonal "
-       "LDL' form (agreement: docs/native_fmus.md)", fmu="solver_form", models=("DrillString",),
-       choices=("auto", "tridiagonal"), fmu_codes=(0, 1), fmu_range=(0, 1)),
+    _p("fmu.solver_form", "", "auto", "the stepper's form (the same scheme; agreement: docs/native_fmus.md): auto = "
+       f"the modal form up to {MODAL_AUTO_MAX_NODES - 1} elements without wall contact, else the tridiagonal LDL' form; "
+       "tridiagonal; modal (friction at the bit only)", fmu="solver_form", models=("DrillString",),
+       choices=("auto", "tridiagonal", "modal"), fmu_codes=(0, 1, 2), fmu_range=(0, 2)),
     _p("damping.c_hat", "N.m.s/rad/m", 0.0378,
        "viscous damping per unit pipe length of the lumped model (c_p = c_hat L_p/4, c_b = c_hat L_p/8)",
        lower=0.0, scenario="damping.c_hat", fmu="c_hat", models=("DrillStringLumped",), fmu_range=(0.0, 10000.0)),
@@ -385,6 +389,12 @@ def check(name: str, value, label: str | None = None):
     if p.upper is not None and (x > p.upper or (p.upper_open and x == p.upper)):
         raise ParameterError(label, value, f"must be {p.bounds_text()}")
     return x
+
+
+def solver_modal(solver_form: int, n_nodes: int) -> bool:
+    """DrillString's stepper form from its solver_form code (0 auto, 1 tridiagonal, 2 modal) and node count; the
+    native FMU's model.c (string_modal) decides the same way."""
+    return solver_form == 2 or (solver_form == 0 and n_nodes <= MODAL_AUTO_MAX_NODES)
 
 
 def fmu_parameters(model: str) -> list:

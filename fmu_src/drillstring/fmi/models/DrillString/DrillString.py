@@ -35,6 +35,7 @@ class DrillString(Fmi2Slave):
         from drillstring.model.damping import Rayleigh
         from drillstring.model.fe import fe_system
         from drillstring.integrate.stepper import Stepper
+        from drillstring.model.parameters import solver_modal
 
         geometry = string_geometry("DrillString", p)
         if p["damping_from_ratio"]:
@@ -42,8 +43,8 @@ class DrillString(Fmi2Slave):
         else:
             damping = Rayleigh(p["rayleigh_alpha"], p["rayleigh_beta"])
         system = fe_system(geometry, damping, mass="lumped" if p["lumped_mass"] else "consistent")
-        # the form as the native FMU chooses it (model.c, string_modal): modal unless solver_form = 1 (tridiagonal)
-        stepper = Stepper(system, bit_friction("DrillString", p), h=p["h"], modal=p["solver_form"] == 0)
+        modal = solver_modal(int(p["solver_form"]), system.n_nodes)   # as the native FMU (model.c, string_modal)
+        stepper = Stepper(system, bit_friction("DrillString", p), h=p["h"], modal=modal)
         check_sensors(stepper, sensor_depths(p))
         return stepper
 

@@ -57,10 +57,15 @@ static int string_sections(const double *val, ds_section *s, ds_error *e)
     return used;
 }
 
-/* the stepper's form (parameter solver_form; DrillString.py's make_stepper chooses the same way): the modal form
- * (0 auto) unless the tridiagonal one is asked for (1).  The modal form carries friction at the bit only: contact
- * along the string (a well) needs the tridiagonal form. */
-static int string_modal(const double *val) { return val[VR_solver_form] == 0.0; }
+/* the stepper's form from solver_form (0 auto, 1 tridiagonal, 2 modal) and the node count, as
+ * drillstring.model.parameters.solver_modal (the pythonfmu FMU's) decides: auto takes the modal form up to
+ * DSI_MODAL_AUTO_MAX_NODES nodes.  The modal form carries friction at the bit only: contact along the string (a
+ * well) needs the tridiagonal form. */
+static int string_modal(const double *val, int n_nodes)
+{
+    int form = (int)val[VR_solver_form];
+    return form == 2 || (form == 0 && n_nodes <= DSI_MODAL_AUTO_MAX_NODES);
+}
 
 /* the sensor depths into m, each checked on the string (ds_sensor); DS_ERR naming sensors[k].depth */
 static int string_sensors(ds_model *m, const double *val, ds_error *e)
@@ -115,7 +120,7 @@ ds_model *model_new(const double *val, double t0, ds_error *e)
     }
     string_friction(val, &fr);
     opt.theta = 0.5;
-    opt.modal = string_modal(val);
+    opt.modal = string_modal(val, n);
     m = model_wrap(m, ds_stepper_new_opt(&c, &fr, NULL, m->h, t0, &opt, e));   /* the stepper copies the chain */
     free(mem);
     if (m && string_sensors(m, val, e)) {
