@@ -53,7 +53,7 @@ class record:
 
     def __init__(self, name: str, title: str, note: str = "", argv=None):
         """``name`` with a trailing "*": the command's options are appended (one file per variant, e.g.
-        native_fmu_form_modal)."""
+        native_fmu_fmi_3)."""
         if name.endswith("*"):
             args = [a.lstrip("-").replace("=", "_").replace(" ", "_") for a in (sys.argv[1:] if argv is None else argv)]
             name = "_".join([name[:-1], *args]) if args else name[:-1]

@@ -169,3 +169,23 @@ def test_native_tridiagonal_form_equals_the_modal_form(open_fmu):
     assert_same(a, b, tol=1e-9)
     with pytest.raises(AssertionError):   # and they are two forms, not one
         assert_same(a, b)
+
+
+@pytest.mark.parametrize("elements, form", [(400, 2), (401, 1)])
+def test_native_auto_form_switches_above_400_elements(open_fmu, elements, form):
+    """solver_form = auto is the modal form up to 400 elements (MODAL_AUTO_MAX_NODES) and the tridiagonal form
+    above: bit for bit the run with that form forced; the other form differs."""
+    from drillstring.model.parameters import MODAL_AUTO_MAX_NODES
+
+    assert MODAL_AUTO_MAX_NODES == 401
+    mesh = {"section[1].elements": elements - 133, "section[2].elements": 133, "rotary_speed": 7.33, "wob": 40e3}
+    runs = []
+    for code in (0, form, 3 - form):
+        f = open_fmu("DrillString", 2).init(solver_form=code, **mesh)
+        out = []
+        for _ in range(300):
+            f.step(0.01)
+            out.append((f.get("bit_speed"), f.get("surface_torque")))
+        assert f.log == []
+        runs.append(out)
+    assert runs[0] == runs[1] and runs[0] != runs[2]

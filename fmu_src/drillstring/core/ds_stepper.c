@@ -159,11 +159,19 @@ double ds_modal_frequency(const ds_stepper *st, int k) {
 }
 double ds_numerical_dissipated(const ds_stepper *st) { return st->state[2 * st->nf + DS_I_DNUM]; }
 
-static double modal_node(const ds_stepper *st, const double *coord, int i) {  /* relative value at free node i */
-    double s = 0.0;
-    const double *ph = st->phi + (size_t)i * st->nf;
-    for (int k = 0; k < st->nf; k++) s += ph[k] * coord[k];
-    return s;
+/* relative value at free node i; even and odd modes summed apart, in the order modal_sensor sums them, so a sensor
+ * on a node equals the node's value exactly */
+static double modal_node(const ds_stepper *st, const double *coord, int i) {
+    const int nf = st->nf;
+    const double *ph = st->phi + (size_t)i * nf;
+    double s0 = 0.0, s1 = 0.0;
+    int k;
+    for (k = 0; k + 1 < nf; k += 2) {
+        s0 += ph[k] * coord[k];
+        s1 += ph[k + 1] * coord[k + 1];
+    }
+    if (k < nf) s0 += ph[k] * coord[k];
+    return s0 + s1;
 }
 /* ds_sensor between free nodes i and i + 1 in the modal form: both rows in one pass, in four independent sums
  * (speed (1 - w) v_i + w v_{i+1}, torque k (u_i - u_{i+1}); a sensor is read after every communication step) */

@@ -48,8 +48,8 @@ int model_n_nodes(const ds_model *m);                   /* work per internal ste
 int model_step(ds_model *m, long n, const double *val, ds_error *e);
 /* write every output (and calculated parameter) into val */
 void model_outputs(const ds_model *m, double *val);
-/* the scalar outputs only (after every step; the array outputs are written by model_outputs when a host reads
- * them, since the modal form computes node speeds in O(n^2)) */
+/* the scalar outputs only (after every step; the array outputs, node speeds and sensors, are written by
+ * model_outputs when a host reads them, since the modal form computes node speeds in O(n^2), sensors in O(n)) */
 void model_scalar_outputs(const ds_model *m, double *val);
 /* 1 when the complete hidden state is finite */
 int model_state_finite(const ds_model *m);

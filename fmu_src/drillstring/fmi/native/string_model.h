@@ -31,18 +31,19 @@ void model_scalar_outputs(const ds_model *m, double *val)
     val[VR_twist] = ds_twist(st);
     val[VR_bit_mode] = (double)ds_bit_mode(st);
     val[VR_energy_dissipated] = ds_dissipated(st);
+}
+
+/* the array outputs, written when a host reads one (the sensors cost O(n) each in the modal form) */
+void model_outputs(const ds_model *m, double *val)
+{
+    model_scalar_outputs(m, val);
 #ifdef DS_SENSORS
     {
         int k;
         for (k = 0; k < DS_SENSORS; k++)   /* the depths were checked when the model was built */
-            ds_sensor(st, m->sensor_depth[k], &val[VR_sensor_speed + k], &val[VR_sensor_torque + k], NULL);
+            ds_sensor(m->st, m->sensor_depth[k], &val[VR_sensor_speed + k], &val[VR_sensor_torque + k], NULL);
     }
 #endif
-}
-
-void model_outputs(const ds_model *m, double *val)
-{
-    model_scalar_outputs(m, val);
 #ifdef VR_node_speed
     ds_node_speeds(m->st, &val[VR_node_speed]);
 #endif
