@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 T_END, OMEGA, RAMP, WOB = 110.0, 7.33, 10.0, 40e3
 OUTPUTS = ("bit_speed", "bit_torque", "surface_torque", "twist", "energy_dissipated")
 FORMS = {"modal": 2, "tridiagonal": 1}   # solver_form codes; as shipped (0 auto): modal at 96 elements, tridiagonal at 2000
-BIG = {"section[1].elements": 1334, "section[2].elements": 666}
+BIG = {"section[1].elements": 1334, "section[2].elements": 666}   # FMI 3.0: the array section.elements, n_nodes
 
 
 def native_build():
@@ -65,9 +65,13 @@ def meta(d: Path):
 def host_run(host, fmi, d, dt, stop=T_END, form="modal", params=None):
     token, vr = meta(d)
     ints = {"solver_form": FORMS[form], **(params or {})}
+    structural = []
+    if fmi == 3 and params:
+        ints = {"solver_form": FORMS[form], "section.elements": ",".join(str(v) for v in params.values())}
+        structural = [f"u:{vr['n_nodes']}={1 + sum(params.values())}"]
     lib = d / "binaries" / ("linux64" if fmi == 2 else "x86_64-linux") / "DrillString.so"
     cmd = [str(host), str(fmi), str(lib), token, repr(stop), repr(dt), f"r:{vr['wob']}=40000",
-           f"ramp:{vr['rotary_speed']}={OMEGA}:{RAMP}", *[f"i:{vr[k]}={v}" for k, v in ints.items()],
+           f"ramp:{vr['rotary_speed']}={OMEGA}:{RAMP}", *structural, *[f"i:{vr[k]}={v}" for k, v in ints.items()],
            *[f"o:{vr[o]}" for o in OUTPUTS]]
     out = subprocess.run(["env", "-i", *cmd], capture_output=True, text=True, check=True).stdout
     line = [x for x in out.splitlines() if x.startswith("timing")][0]
@@ -96,7 +100,7 @@ def core_run(form):
     return time.perf_counter() - t0
 
 
-def fmpy_run(fmi, d, dt):
+def fmpy_run(fmi, d, dt, solver_form=0):
     from fmpy import read_model_description
 
     md = read_model_description(str(d))
@@ -109,6 +113,7 @@ def fmpy_run(fmi, d, dt):
         s.instantiate()
         s.setupExperiment(startTime=0.0)
         s.enterInitializationMode()
+        s.setInteger([vr["solver_form"]], [solver_form])
         s.exitInitializationMode()
         setr, getr, step = s.fmi2SetReal, s.fmi2GetReal, s.fmi2DoStep
     else:
@@ -117,6 +122,7 @@ def fmpy_run(fmi, d, dt):
         s = FMU3Slave(**kw)
         s.instantiate()
         s.enterInitializationMode(startTime=0.0)
+        s.setInt32([vr["solver_form"]], [solver_form])
         s.exitInitializationMode()
         setr, getr, step3 = s.fmi3SetFloat64, s.fmi3GetFloat64, s.fmi3DoStep
     c = s.component
@@ -169,16 +175,22 @@ def main(argv=None) -> int:
         subprocess.run(["gcc", "-std=c99", "-O2", str(ROOT / "tests/c_host/native_host.c"), "-o", str(host), "-ldl"],
                        check=True)
         d = unzip(nb.build(td / "b", only=["DrillString"], versions=(a.fmi,), quiet=True)[0], td / "u")
+        runs = {
+            "core_s": lambda form: core_run(form),
+            "c_host_10ms_s": lambda form: host_run(host, a.fmi, d, 0.01, form=form)[1],
+            "c_host_1ms_s": lambda form: host_run(host, a.fmi, d, 0.001, form=form)[1],
+            "fmpy_10ms_s": lambda form: fmpy_run(a.fmi, d, 0.01, FORMS[form]),
+            "first_step_96_s": lambda form: host_run(host, a.fmi, d, 0.01, 0.01, form)[0],
+            "first_step_2000_s": lambda form: host_run(host, a.fmi, d, 0.01, 0.01, form, BIG)[0],
+            "c_host_10ms_2000_s_for_20s": lambda form: host_run(host, a.fmi, d, 0.01, 20.0, form, BIG)[1],
+        }
+        samples = {(form, key): [] for form in FORMS for key in runs}
+        for _ in range(a.repeat):   # the forms alternate, run by run: a changing load affects both alike
+            for key, run in runs.items():
+                for form in FORMS:
+                    samples[form, key].append(run(form))
         for form in FORMS:
-            r = res[form] = {}
-            r["core_s"] = median_of(a.repeat, lambda: core_run(form))
-            for dt, key in ((0.01, "c_host_10ms_s"), (0.001, "c_host_1ms_s")):
-                r[key] = median_of(a.repeat, lambda: host_run(host, a.fmi, d, dt, form=form)[1])
-            r["fmpy_10ms_s"] = median_of(a.repeat, lambda: fmpy_run(a.fmi, d, 0.01)) if form == "modal" else None
-            for n, params, key in ((96, None, "first_step_96_s"), (2000, BIG, "first_step_2000_s")):
-                r[key] = median_of(max(a.repeat, 3), lambda: host_run(host, a.fmi, d, 0.01, 0.01, form, params)[0])
-            r["c_host_10ms_2000_s_for_20s"] = median_of(a.repeat, lambda: host_run(host, a.fmi, d, 0.01, 20.0, form,
-                                                                                  BIG)[1])
+            r = res[form] = {key: statistics.median(samples[form, key]) for key in runs}
             print(f"--- solver_form = {form} ({'as shipped' if form == 'modal' else 'the tridiagonal build'} at 96 "
                   "elements), the 110 s paper case; C host times after the first step (no set-up)")
             print(f"core alone (same form, -O2, one advance call): {r['core_s']:.3f} s -> {T_END / r['core_s']:.0f}x "
@@ -192,9 +204,8 @@ def main(argv=None) -> int:
                 (T_END / 0.001 - 1) * 1e6
             print(f"FMI layer + host at 1 ms: {r['fmi_us_per_comm_step_1ms']:.3f} us per communication step "
                   "(C host - core) / steps: set, doStep, get of 5 outputs)")
-            if r["fmpy_10ms_s"]:
-                print(f"fmpy, 10 ms steps: {r['fmpy_10ms_s']:.3f} s -> {T_END / r['fmpy_10ms_s']:.0f}x real time = "
-                      f"{r['c_host_10ms_s'] / r['fmpy_10ms_s']:.2f}x the C host  (target >= 0.7x)")
+            print(f"fmpy, 10 ms steps: {r['fmpy_10ms_s']:.3f} s -> {T_END / r['fmpy_10ms_s']:.0f}x real time = "
+                  f"{r['c_host_10ms_s'] / r['fmpy_10ms_s']:.2f}x the C host  (target >= 0.7x)")
             print(f"instantiate -> end of first doStep (10 ms): {r['first_step_96_s'] * 1e3:.2f} ms at 96 elements, "
                   f"{r['first_step_2000_s'] * 1e3:.1f} ms at 2000 elements")
             print(f"C host, 10 ms steps, 2000 elements (20 s after the first step): "
