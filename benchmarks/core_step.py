@@ -7,7 +7,9 @@ Compiles the C core (fmu_src/drillstring/core/ds*.c) with the given flags (defau
 ship) into a temporary library, loads it through DRILLSTRING_DSCORE_LIB, and times one ds_stepper_advance
 call over the whole 110 s (220000 steps of 0.5 ms, inputs held: Fig. 6 start, 7.33 rad/s and 40 kN applied
 at once) at 96 and 2000 elements, median of --repeat runs.  Prints ns per step (wall clock and thread CPU time: the machine may be shared), the real-time factor and
-the setup time (Stepper construction: factorisation, or the modal basis).
+the setup time (Stepper construction: factorisation, or the modal basis).  Then the cost per step against the
+element count (96 to 4000, both forms, CPU time of 2 s runs) with each form's set-up, plotted into
+docs/results/core_step_elements.png.
 """
 
 from __future__ import annotations
