@@ -11,7 +11,6 @@
 #define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS];
 #include "string_model.h"
 
-
 #ifdef VR_n_sections
 #define N_SLOTS(val) ((int)(val)[VR_n_sections])   /* FMI 3.0: the current size of the section arrays */
 #else
