@@ -272,8 +272,9 @@ def crafted(f, model, good: bytes):
         struct.pack_into(fmt, b, offset, value)
         return resum(b)
 
-    cases = [("angle +1.7e308", patch(core, "<d", 1.7e308), "an angle: must lie within +-1e100"),
-             ("angle -1.7e308", patch(core + 8 * (nf - 1), "<d", -1.7e308), "an angle: must lie within +-1e100"),
+    angle = "a modal angle coordinate" if model == "DrillString" else "an angle"   # DrillString ships the modal form
+    cases = [("angle +1.7e308", patch(core, "<d", 1.7e308), f"{angle}: must lie within +-1e100"),
+             ("angle -1.7e308", patch(core + 8 * (nf - 1), "<d", -1.7e308), f"{angle}: must lie within +-1e100"),
              ("damping energy 1.7e308", patch(sc + 8 * I_DDAMP, "<d", 1.7e308), "the damping dissipated energy"),
              ("friction energy 1.7e308", patch(sc + 8 * I_DFRIC, "<d", 1.7e308), "the friction dissipated energy"),
              ("core bit_mode 7", patch(sc + 8 * I_MODE, "<d", 7.0), "state.bit_mode"),
