@@ -9,7 +9,8 @@ call over the whole 110 s (220000 steps of 0.5 ms, inputs held: Fig. 6 start, 7.
 at once) at 96 and 2000 elements, median of --repeat runs.  Prints ns per step (wall clock and thread CPU time: the machine may be shared), the real-time factor and
 the setup time (Stepper construction: factorisation, or the modal basis).  Then the cost per step against the
 element count (96 to 4000, both forms, CPU time of 2 s runs) with each form's set-up, plotted into
-docs/results/core_step_elements.png.
+docs/results/core_step_elements.png.  With --baseline REV: only the modal form's kernel and set-up against
+revision REV's core (alternating processes; docs/results/core_step_baseline_REV.md).
 """
 
 from __future__ import annotations
@@ -44,7 +45,12 @@ def main() -> None:
     ap.add_argument("--flags", default="-O2")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--t-end", type=float, default=110.0)
+    ap.add_argument("--baseline", default="", help="git revision: only compare the modal form (kernel and set-up) "
+                    "with that revision's core, in alternating processes")
     args = ap.parse_args()
+    if args.baseline:
+        baseline(args.baseline, args.repeat)
+        return
     cc = os.environ.get("CC", "cc")
     lib = use_core_build(args.flags)
     import ctypes as C
@@ -84,6 +90,55 @@ def main() -> None:
                   f"(runs: {', '.join(f'{x:.3f}' for x in times)} s)")
 
     sweep(args.repeat)
+
+
+MODAL_RUN = """
+import sys, time, numpy as np
+from drillstring.integrate.stepper import Stepper
+from drillstring.model.damping import Rayleigh
+from drillstring.model.fe import fe_system
+from drillstring.model.friction import BitRockFriction
+from drillstring.model.geometry import paper_string
+out = []
+for pe, ce, t_end in ((64, 32, 50.0), (1334, 666, 2.5)):
+    system = fe_system(paper_string(pe, ce), Rayleigh.from_ratio(0.03))
+    c = time.thread_time()
+    st = Stepper(system, BitRockFriction(), modal=True)
+    setup = time.thread_time() - c
+    n = int(round(t_end / st.h))
+    st.reset(7.33)
+    c = time.thread_time()
+    st._run(n, np.array([7.33]), np.array([40e3]), np.zeros(1))
+    out += [(time.thread_time() - c) / n * 1e9, setup * 1e3]
+print(*out)
+"""
+
+
+def baseline(rev: str, repeat: int) -> None:
+    """The modal form at 96 and 2000 elements (CPU ns per step of the Fig. 6 start, set-up in ms) on revision
+    ``rev``'s core and on the current one (both -O2), in alternating processes."""
+    import numpy as np
+
+    tmp = Path(tempfile.mkdtemp())
+    subprocess.run(f"git -C {ROOT} archive {rev} fmu_src | tar -x -C {tmp}", shell=True, check=True)
+    libs = {"baseline": tmp / "libdscore_baseline.so", "current": tmp / "libdscore_current.so"}
+    for name, src in (("baseline", tmp / "fmu_src" / "drillstring" / "core"), ("current", SRC[0].parent)):
+        subprocess.run(["cc", "-std=c99", "-O2", "-fPIC", "-shared", "-o", str(libs[name]),
+                        *map(str, sorted(src.glob("ds*.c"))), "-lm"], check=True)
+    runs = {name: [] for name in libs}
+    for _ in range(repeat):
+        for name, lib in libs.items():
+            env = dict(os.environ, DRILLSTRING_DSCORE_LIB=str(lib),
+                       PYTHONPATH=str((tmp if name == "baseline" else ROOT) / "fmu_src"))
+            out = subprocess.run([sys.executable, "-c", MODAL_RUN], env=env, cwd=tmp, capture_output=True, text=True,
+                                 check=True).stdout.split()
+            runs[name].append([float(x) for x in out])
+    med = {name: np.median(np.array(r), axis=0) for name, r in runs.items()}
+    print(f"modal form, CPU time, median of {repeat} alternating processes: baseline {rev} / current")
+    for i, n_el in enumerate((96, 2000)):
+        (bk, bs), (ck, cs) = med["baseline"][2 * i:2 * i + 2], med["current"][2 * i:2 * i + 2]
+        print(f"{n_el:5d} elements: kernel {bk:8.1f} / {ck:8.1f} ns/step (ratio {ck / bk:.3f}), "
+              f"set-up {bs:8.1f} / {cs:8.1f} ms (ratio {cs / bs:.3f})")
 
 
 SWEEP_ELEMENTS = (96, 192, 384, 750, 1000, 1500, 2000, 3000, 4000)
