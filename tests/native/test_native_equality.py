@@ -163,32 +163,46 @@ def test_native_drilling_system_equals_python_stepper(open_fmu, fmi):
     assert (modes == 0).any() and (modes == 1).any(), "the case must include stick and slip"
 
 
-@pytest.fixture(scope="module")
-def modal_fmu(native_build, tmp_path_factory):
-    import zipfile
-
-    out = tmp_path_factory.mktemp("modal")
-    p = native_build.build(out, only=["DrillString"], versions=(2,), quiet=True, form="modal")[0]
-    d = out / "unzipped"
-    with zipfile.ZipFile(p) as z:
-        z.extractall(d)
-    return d
-
-
-def test_native_modal_form_equals_the_tridiagonal_form(modal_fmu, open_fmu):
-    """Build option form = "modal" (the core's modal form, faster per step): the Fig. 6 run (40 s, through the
-    first stick-slip cycles) equals the shipped tridiagonal form to 1e-9 of each output's peak."""
-    from native_helpers import Native
-
-    m = Native(modal_fmu, 2).init(rotary_speed=7.33, wob=40e3)
-    f = open_fmu("DrillString", 2).init(rotary_speed=7.33, wob=40e3)
-    a, b = {k: [] for k in STRING_OUT}, {k: [] for k in STRING_OUT}
+def test_native_tridiagonal_form_equals_the_modal_form(open_fmu):
+    """The shipped DrillString steps in the modal form (solver_form = auto); solver_form = tridiagonal gives the
+    tridiagonal form of the same scheme.  The Fig. 6 run (40 s, through the first stick-slip cycles): the two agree
+    to the accuracy docs/native_fmus.md states, 1e-9 of each output's peak (bit speed, torques, twist, energy
+    dissipated, the 16 sensors), with the same stick/slip sequence."""
+    m = open_fmu("DrillString", 2).init(rotary_speed=7.33, wob=40e3)
+    f = open_fmu("DrillString", 2).init(rotary_speed=7.33, wob=40e3, solver_form=1)
+    a, b = {k: [] for k in STRING_OUT + ("bit_mode",)}, {k: [] for k in STRING_OUT + ("bit_mode",)}
+    sa, sb = [], []
     for _ in range(4000):
         m.step(0.01)
         f.step(0.01)
-        for k in STRING_OUT:
+        for k in a:
             a[k].append(m.get(k))
             b[k].append(f.get(k))
-    a["sensor_speed"], b["sensor_speed"] = [m.sensors()], [f.sensors()]
-    m.free()
+        sa.append(m.sensors())
+        sb.append(f.sensors())
+    assert m.log == [] and f.log == []
+    assert a.pop("bit_mode") == b.pop("bit_mode")
+    a["sensors"], b["sensors"] = np.array(sa), np.array(sb)
     assert_same(a, b, tol=1e-9)
+    with pytest.raises(AssertionError):   # and they are two forms, not one
+        assert_same(a, b)
+
+
+@pytest.mark.parametrize("elements, form", [(400, 2), (401, 1)])
+def test_native_auto_form_switches_above_400_elements(open_fmu, elements, form):
+    """solver_form = auto is the modal form up to 400 elements (MODAL_AUTO_MAX_NODES) and the tridiagonal form
+    above: bit for bit the run with that form forced; the other form differs."""
+    from drillstring.model.parameters import MODAL_AUTO_MAX_NODES
+
+    assert MODAL_AUTO_MAX_NODES == 401
+    mesh = {"section[1].elements": elements - 133, "section[2].elements": 133, "rotary_speed": 7.33, "wob": 40e3}
+    runs = []
+    for code in (0, form, 3 - form):
+        f = open_fmu("DrillString", 2).init(solver_form=code, **mesh)
+        out = []
+        for _ in range(300):
+            f.step(0.01)
+            out.append((f.get("bit_speed"), f.get("surface_torque")))
+        assert f.log == []
+        runs.append(out)
+    assert runs[0] == runs[1] and runs[0] != runs[2]

@@ -87,7 +87,8 @@ DS_API int ds_well_check(const ds_well *w, int n_nodes, ds_error *e);
 DS_API int ds_well_forces(const ds_well *w, int n_nodes, double wob, double *tension, double *normal,
                           ds_error *e);
 
-/* the stepper in a well (tridiagonal form; prescribed top speed or the top drive): copies the well, computes the
+/* the stepper in a well (tridiagonal form, prescribed top speed or the top drive; the modal form takes a vertical
+ * well, which has no wall contact, for its hook load): copies the well, computes the
  * forces at each new weight on bit (no allocation in the step), resets the state (top speed kept); the state grows
  * by DS_N_CONTACT scalars.  A well without contact (vertical, or mu 0) leaves the step as it was. */
 DS_API int    ds_stepper_set_well(ds_stepper *st, const ds_well *w, ds_error *e);

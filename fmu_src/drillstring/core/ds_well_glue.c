@@ -3,7 +3,11 @@
 #include "ds_internal.h"
 
 int ds_stepper_set_well(ds_stepper *st, const ds_well *w, ds_error *e) {
-    if (st->modal) return fail(e, "modal", 1.0, "wall contact needs the tridiagonal form (modal = 0)");
+    if (st->modal)   /* a vertical well has no wall contact (F_n = 0 at every wob): its hook load only */
+        for (int i = 0; i < st->n_nodes; i++)
+            if (w->inclination[i] != 0.0)
+                return fail(e, "modal", 1.0, "wall contact needs the tridiagonal form (modal = 0): the modal form "
+                            "takes a vertical well only");
     double *Sd = (double *)malloc(2 * (size_t)st->nf * sizeof(double));
     if (!Sd) return fail(e, "n_nodes", (double)st->n_nodes, "out of memory");
     ds__iteration_matrix(st, Sd, Sd + st->nf);

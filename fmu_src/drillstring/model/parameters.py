@@ -156,6 +156,10 @@ SECTIONS = (("pipe", "drill pipe section (top)"), ("collar", "drill collar secti
 # virtual sensors at measured depths (FMI 2.0 outputs that do not depend on the mesh).  Changing them needs no rebuild.
 SECTION_SLOTS = 8
 MAX_NODES = 2001      # node limit of the DrillString FMUs: 2000 elements (FMI 3.0: the size of node_speed's slot block)
+# DrillString's solver_form = auto takes the modal form up to this many nodes (and no wall contact): its set-up is
+# O(n^2) (bisection + inverse iteration, ~0.1 s at 400 elements, 1-2 s at 2000) and a sensor reads O(n) per step,
+# while the tridiagonal form sets up in O(n); docs/results/core_step.md
+MODAL_AUTO_MAX_NODES = 401
 SENSORS = 16          # the top plus the 13 observation points of the paper's Tables 4, 5, 7 (analysis.protocol), with room
 SLOT_FIELDS = (
     # field, unit, default slot 1, slot 2, slots 3.., bounds (lower, open), FMU range, description
@@ -259,6 +263,11 @@ SCHEMA: tuple = tuple(_sections()) + tuple(_slots()) + (
        lower=0.0, scenario="damping.beta", fmu="rayleigh_beta", models=("DrillString",), fmu_range=(0.0, 10.0)),
     _p("fmu.lumped_mass", "", False, "false: consistent FE mass matrix (default); true: lumped (diagonal) mass "
        "matrix", fmu="lumped_mass", models=("DrillString",)),
+    _p("fmu.solver_form", "", "auto", "the stepper's form (the same scheme; agreement: docs/native_fmus.md): auto = "
+       f"the modal form up to {MODAL_AUTO_MAX_NODES - 1} elements in a vertical well with the top speed prescribed, "
+       "else the tridiagonal LDL' form; tridiagonal; modal (friction at the bit only: refused in a deviated well or "
+       "with a top drive)", fmu="solver_form", models=("DrillString",),
+       choices=("auto", "tridiagonal", "modal"), fmu_codes=(0, 1, 2), fmu_range=(0, 2)),
     _p("damping.c_hat", "N.m.s/rad/m", 0.0378,
        "viscous damping per unit pipe length of the lumped model (c_p = c_hat L_p/4, c_b = c_hat L_p/8)",
        lower=0.0, scenario="damping.c_hat", fmu="c_hat", models=("DrillStringLumped",), fmu_range=(0.0, 10000.0)),
@@ -477,6 +486,21 @@ def models_of(p: Parameter) -> tuple:
     if p.name not in SYSTEM_INTERNAL and any(m in p.models for m in SYSTEM_PARTS):
         return p.models + (SYSTEM_MODEL,)
     return p.models
+
+
+def solver_modal(solver_form: int, n_nodes: int, deviated: bool = False, top_driven: bool = False) -> bool:
+    """DrillString's (and DrillingSystem's) stepper form from its solver_form code (0 auto, 1 tridiagonal, 2 modal),
+    its node count, whether its well is deviated (wall contact along the string) and whether a top drive drives it:
+    the modal form carries friction at the bit only with a prescribed top speed, so auto takes it up to
+    MODAL_AUTO_MAX_NODES nodes in a vertical well without a top drive, and modal is refused (ParameterError naming
+    solver_form) where it cannot apply.  The native FMUs' fe_string.h (string_modal) decides the same way."""
+    if solver_form == 2 and (deviated or top_driven):
+        raise ParameterError("solver_form", 2, "modal: the modal form needs " + (
+            "a prescribed top speed (use auto or tridiagonal with a top drive)" if top_driven else
+            "a vertical well (use auto or tridiagonal in a deviated well)"))
+    if deviated or top_driven:
+        return False
+    return solver_form == 2 or (solver_form == 0 and n_nodes <= MODAL_AUTO_MAX_NODES)
 
 
 def fmu_parameters(model: str) -> list:

@@ -5,7 +5,7 @@
  * The well: the hole and the profile well.*, or survey stations: FMI 2.0 the text well.survey (read at
  * fmi2SetString into the value slots VS_survey, model_set_string), FMI 3.0 the arrays survey.* of n_stations
  * entries (0: the profile); the wall contact needs the tridiagonal form.  Included by the model.c after
- * model_variables.h, with DS_SENSORS and DS_MODEL_EXTRA (the sensor depths and hook0) defined. */
+ * model_variables.h, with DS_SENSORS and DS_MODEL_EXTRA (the sensor depths) defined. */
 #ifndef DS_FE_STRING_H
 #define DS_FE_STRING_H
 
@@ -150,28 +150,20 @@ static int well_stations(const double *val, const double **md, const double **in
     return (int)n;
 }
 
-#ifdef VS_survey
-#define SURVEY_NAME "well.survey"
-#else
-#define SURVEY_NAME "n_stations"
-#endif
-
-/* the modal form takes no wall contact (ds_stepper_set_well): a vertical well only, whose hook load is the buoyed
- * weight less the wob (hook0 - wob, hook0 from ds_well_forces at wob 0; model_scalar_outputs) */
-static int modal_well(ds_model *m, const ds_well *w, int n, int n_stations, ds_error *e)
+/* the stepper's form from solver_form (0 auto, 1 tridiagonal, 2 modal), as drillstring.model.parameters.solver_modal
+ * (the pythonfmu FMUs') decides: the modal form carries friction at the bit only with a prescribed top speed, so auto
+ * takes it up to DSI_MODAL_AUTO_MAX_NODES nodes in a vertical well (w) without a top drive (td), and modal is refused
+ * where it cannot apply (-1, e naming solver_form) */
+static int string_modal(const double *val, int n_nodes, const ds_well *w, const ds_topdrive *td, ds_error *e)
 {
-    double *t;
-    int i, bad;
-    for (i = 0; i < n; i++)
-        if (w->inclination[i] != 0.0)
-            return refuse(e, n_stations ? SURVEY_NAME : "well.hold_inclination", w->inclination[i],
-                          "the modal form (build option form = modal) takes a vertical well only (build the "
-                          "tridiagonal form for a deviated well)");
-    if (!(t = (double *)malloc((2 * (size_t)n) * sizeof(double)))) return refuse(e, "n_nodes", n, "out of memory");
-    bad = ds_well_forces(w, n, 0.0, t, t + n, e);
-    m->hook0 = t[0];
-    free(t);
-    return bad;
+    int i, form = (int)val[VR_solver_form], deviated = 0;
+    for (i = 0; i < n_nodes; i++) deviated |= w->inclination[i] != 0.0;
+    if (form == 2 && (deviated || td))
+        return refuse(e, "solver_form", 2.0, td ? "modal: the modal form needs a prescribed top speed (use auto or "
+                      "tridiagonal with a top drive)" : "modal: the modal form needs a vertical well (use auto or "
+                      "tridiagonal in a deviated well)");
+    if (deviated || td) return 0;
+    return form == 2 || (form == 0 && n_nodes <= DSI_MODAL_AUTO_MAX_NODES);
 }
 
 /* the well of the parameters in val at the nodes of the string s (ds_well_string) into w, its arrays in *mem
@@ -218,20 +210,9 @@ static int string_well(const ds_section *s, int n_sec, const double *val, ds_wel
     return DS_OK;
 }
 
-/* the well into m's stepper: the wall contact (tridiagonal form, ds_stepper_set_well copies the arrays), or in the
- * modal form a vertical well's hook load (modal_well); DS_ERR with e naming the FMU variable */
-static int set_well(ds_model *m, const ds_well *w, int n, int n_stations, ds_error *e)
-{
-    int bad = ds_is_modal(m->st) ? modal_well(m, w, n, n_stations, e) : ds_stepper_set_well(m->st, w, e);
-    if (bad) survey_variable(e);
-    return bad;
-}
-
-/* the string of the parameters in val as m's stepper, its top driven by td (NULL: the top speed prescribed) in the
- * tridiagonal (modal 0) or the modal form (1, prescribed top only); m (from model_alloc) is returned, or freed and
- * NULL with e filled */
-static ds_model *fe_string_new(ds_model *m, const double *val, double t0, const ds_topdrive *td, int modal,
-                               ds_error *e)
+/* the string of the parameters in val, in its well, as m's stepper, its top driven by td (NULL: the top speed
+ * prescribed), in the form string_modal gives; m (from model_alloc) is returned, or freed and NULL with e filled */
+static ds_model *fe_string_new(ds_model *m, const double *val, double t0, const ds_topdrive *td, ds_error *e)
 {
     ds_section s[N_section_length];
     ds_friction fr;
@@ -239,7 +220,7 @@ static ds_model *fe_string_new(ds_model *m, const double *val, double t0, const 
     ds_options opt;
     ds_well w;
     double alpha, beta, *mem, *well_mem;
-    int n, n_sec, n_stations;
+    int n, n_sec, n_stations, modal;
     if ((n_sec = string_sections(val, s, e)) < 0) return model_wrap(m, NULL);
     if (val[VR_damping_from_ratio] != 0.0) {
         if (ds_rayleigh_from_ratio(val[VR_xi], val[VR_omega_i], val[VR_omega_j], &alpha, &beta, e))
@@ -250,6 +231,10 @@ static ds_model *fe_string_new(ds_model *m, const double *val, double t0, const 
     }
     n = ds_fe_n_nodes(s, n_sec);
     if (string_well(s, n_sec, val, &w, &well_mem, &n_stations, e)) return model_wrap(m, NULL);
+    if ((modal = string_modal(val, n, &w, td, e)) < 0) {
+        free(well_mem);
+        return model_wrap(m, NULL);
+    }
     mem = (double *)malloc(6 * (size_t)n * sizeof(double));
     if (!mem) {
         free(well_mem);
@@ -274,7 +259,12 @@ static ds_model *fe_string_new(ds_model *m, const double *val, double t0, const 
     opt.modal = modal;
     m = model_wrap(m, ds_stepper_new_opt(&c, &fr, td, m->h, t0, &opt, e));   /* the stepper copies the chain */
     free(mem);
-    if (m && (set_well(m, &w, n, n_stations, e) || string_sensors(m, val, e))) {
+    if (m && ds_stepper_set_well(m->st, &w, e)) {   /* copies the arrays */
+        survey_variable(e);
+        model_free(m);
+        m = NULL;
+    }
+    if (m && string_sensors(m, val, e)) {
         model_free(m);
         m = NULL;
     }

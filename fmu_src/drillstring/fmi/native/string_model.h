@@ -18,7 +18,7 @@ static void string_friction(const double *val, ds_friction *fr)
     fr->friction_speed = (int)val[VR_friction_speed];
 }
 
-/* the string's scalar outputs (and the virtual sensors) after the last step */
+/* the string's scalar outputs after the last step */
 static void string_scalar_outputs(const ds_model *m, double *val)
 {
     const ds_stepper *st = m->st;
@@ -29,17 +29,9 @@ static void string_scalar_outputs(const ds_model *m, double *val)
     val[VR_bit_mode] = (double)ds_bit_mode(st);
     val[VR_energy_dissipated] = ds_dissipated(st);
 #ifdef VR_hook_load
-    val[VR_hook_load] = ds_is_modal(st) ? m->hook0 - ds_state_data((ds_stepper *)st)[2 * ds_n_free(st) + DS_I_WOB]
-                                        : ds_hook_load(st);
+    val[VR_hook_load] = ds_hook_load(st);
     val[VR_contact_torque] = ds_contact_torque(st);
     val[VR_stuck_contact_nodes] = (double)ds_stuck_contact_nodes(st);
-#endif
-#ifdef DS_SENSORS
-    {
-        int k;
-        for (k = 0; k < DS_SENSORS; k++)   /* the depths were checked when the model was built */
-            ds_sensor(st, m->sensor_depth[k], &val[VR_sensor_speed + k], &val[VR_sensor_torque + k], NULL);
-    }
 #endif
 }
 
@@ -55,9 +47,17 @@ void model_scalar_outputs(const ds_model *m, double *val) { string_scalar_output
 void model_calculated(double *val) { (void)val; }
 #endif
 
+/* the array outputs, written when a host reads one (the sensors cost O(n) each in the modal form) */
 void model_outputs(const ds_model *m, double *val)
 {
     model_scalar_outputs(m, val);
+#ifdef DS_SENSORS
+    {
+        int k;
+        for (k = 0; k < DS_SENSORS; k++)   /* the depths were checked when the model was built */
+            ds_sensor(m->st, m->sensor_depth[k], &val[VR_sensor_speed + k], &val[VR_sensor_torque + k], NULL);
+    }
+#endif
 #ifdef VR_node_speed
     ds_node_speeds(m->st, &val[VR_node_speed]);
 #endif

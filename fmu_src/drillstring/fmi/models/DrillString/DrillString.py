@@ -33,10 +33,14 @@ class DrillString(Fmi2Slave):
         declare_parameters(self, "DrillString", starts={"rayleigh_alpha": alpha, "rayleigh_beta": beta})
 
     def make_stepper(self, p):
+        import numpy as np
         from drillstring.integrate.stepper import Stepper
+        from drillstring.model.parameters import solver_modal
 
         system, friction, contact = fe_string("DrillString", p)
-        stepper = Stepper(system, friction, h=p["h"], contact=contact)
+        deviated = bool(np.any(contact.inclination))   # as the native FMU decides (fe_string.h, string_modal)
+        modal = solver_modal(int(p["solver_form"]), system.n_nodes, deviated=deviated)
+        stepper = Stepper(system, friction, h=p["h"], modal=modal, contact=contact)
         check_sensors(stepper, sensor_depths(p))
         return stepper
 

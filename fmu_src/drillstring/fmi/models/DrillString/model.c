@@ -7,15 +7,11 @@
 #include "model_variables.h"
 
 #define DS_SENSORS N_sensor_depth
-#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS]; double hook0;   /* hook0: the modal form's hook load at wob 0 */
+#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS];
 #include "fe_string.h"
-
-#ifndef DS_MODAL
-#define DS_MODAL 0   /* tridiagonal LDL' form (the pythonfmu FMU's); 1: modal form (build option form = "modal") */
-#endif
 
 ds_model *model_new(const double *val, double t0, ds_error *e)
 {
     ds_model *m = model_alloc(val[VR_h], e);
-    return m ? fe_string_new(m, val, t0, NULL, DS_MODAL, e) : NULL;
+    return m ? fe_string_new(m, val, t0, NULL, e) : NULL;
 }

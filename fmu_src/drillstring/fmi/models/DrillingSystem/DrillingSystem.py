@@ -38,8 +38,10 @@ class DrillingSystem(Fmi2Slave):
 
     def make_stepper(self, p):
         from drillstring.integrate.stepper import Stepper
+        from drillstring.model.parameters import solver_modal
 
         system, friction, contact = fe_string("DrillingSystem", p)
+        solver_modal(int(p["solver_form"]), system.n_nodes, top_driven=True)   # refuses modal, as fe_string.h
         stepper = Stepper(system, friction, h=p["h"], topdrive=topdrive_params("DrillingSystem", p), contact=contact)
         check_sensors(stepper, sensor_depths(p))
         return stepper

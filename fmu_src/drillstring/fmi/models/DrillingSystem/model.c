@@ -5,7 +5,7 @@
 #include "model_variables.h"
 
 #define DS_SENSORS N_sensor_depth
-#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS]; double hook0; ds_topdrive td;
+#define DS_MODEL_EXTRA double sensor_depth[DS_SENSORS]; ds_topdrive td;
 #define DS_TOP_DRIVEN   /* model_step and the scalar outputs are this file's */
 #include "fe_string.h"
 #include "topdrive_model.h"
@@ -15,7 +15,7 @@ ds_model *model_new(const double *val, double t0, ds_error *e)
     ds_model *m = model_alloc(val[VR_h], e);
     if (!m) return NULL;
     topdrive_params(val, &m->td);
-    return fe_string_new(m, val, t0, &m->td, 0, e);   /* the tridiagonal form: the modal one needs a prescribed top */
+    return fe_string_new(m, val, t0, &m->td, e);   /* the tridiagonal form: the modal one needs a prescribed top */
 }
 
 /* the set-point drives the top drive; the string's surface torque loads it inside the stepper (no external load) */
