@@ -8,7 +8,7 @@ import threading
 import numpy as np
 import pytest
 
-from native_helpers import MODELS, Native, drive_inputs
+from native_helpers import MODELS, STRING_DRIVE, Native, drive_inputs
 
 
 
@@ -29,7 +29,7 @@ def test_native_simulate_fmu(native_fmus, model):
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_native_instances_in_parallel_threads(unzipped, fmi):
     def run(f, out, k):
-        f.init(**STRING)
+        f.init(**STRING_DRIVE)
         f.set(wob=30e3 + 2e3 * k)
         for _ in range(600):
             f.slave.doStep(currentCommunicationPoint=f.t, communicationStepSize=0.01)
@@ -50,4 +50,5 @@ def test_native_instances_in_parallel_threads(unzipped, fmi):
             f.free()
         return out
 
-    assert batch(True) == batch(False)
+    parallel, serial = batch(True), batch(False)
+    assert len(parallel) == 4 and parallel == serial   # a thread that raised would leave its entry out

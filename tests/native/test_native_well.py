@@ -254,7 +254,7 @@ def test_vertical_default_well_steps_as_the_string_without_a_well(open_fmu, fmi)
     from drillstring.integrate.stepper import Stepper
 
     st, _ = python_reference("DrillString", {})
-    plain = Stepper(st.system, st.friction, h=st.h)
+    plain = Stepper(st.system, st.friction, h=st.h, modal=st.modal)   # the form the FMU takes (auto)
     assert st.contact is not None and plain.contact is None
     f = open_fmu("DrillString", fmi).init()
     for _ in range(400):
