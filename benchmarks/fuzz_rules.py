@@ -45,6 +45,8 @@ def declared(name):
 
 POINT_TOLERANCE = declared("POINT_TOLERANCE")   # the grid rule (fraction of h), declared once
 
+# energy_dissipated of hosts on different communication grids: relative agreement (see same_run)
+ENERGY_GRID_TOLERANCE = 1e-12
 RULES = ("host_clock", "clock_jumps", "stop_time", "state_machine", "foreign_states", "crafted_states",
          "unfreed_states", "int_ranges", "multi_set", "log_categories")
 WINE_RULES = ("host_clock", "clock_jumps", "stop_time", "state_machine", "foreign_states", "crafted_states",
@@ -127,10 +129,27 @@ class Rules(F.Batch):
             ideal.steps_done = n
         t = self.fmu_time(inst)
         ok = t is None or t == t0 + n * self.h
-        ok = self.check("host_clock", ok and F._same(inst.outputs(), ideal.outputs()),
+        same = self.same_run(inst, inst.outputs(), ideal.outputs())
+        ok = self.check("host_clock", ok and same,
                         f"{what}: after {n} internal steps time = {t!r} (t0 + n h = {t0 + n * self.h!r}), outputs "
-                        f"{'equal' if F._same(inst.outputs(), ideal.outputs()) else 'differ from'} a host on the grid")
+                        f"{'equal' if same else 'differ from'} a host on the grid")
         return ok
+
+    @staticmethod
+    def same_run(inst, a, b):
+        """The outputs of two hosts on different communication grids: bit for bit, but energy_dissipated within
+        ENERGY_GRID_TOLERANCE (the modal form books the damping work per doStep call from the energy identity, so
+        its rounding depends on the calls; docs/native_fmus.md, "The stepper's form")."""
+        names = [v["name"] for v in F.by_causality(inst.desc, "output") for _ in range(inst.size(v))]
+        if len(a) != len(b) or len(a) != len(names):
+            return F._same(a, b)
+        for name, x, y in zip(names, a, b):
+            if name == "energy_dissipated":
+                if not abs(x - y) <= ENERGY_GRID_TOLERANCE * max(abs(x), abs(y), 1.0):
+                    return False
+            elif not F._same(x, y):
+                return False
+        return True
 
     def run_host_clock(self):
         for label, bits, dt in CLOCKS:

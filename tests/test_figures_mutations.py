@@ -77,7 +77,8 @@ def test_drillstring_fmu_follows_wob_while_slipping(built_fmus):
     wob = Table([0.0, 1.0, 5.0, 6.0, 7.0], [0.0, 40e3, 40e3, 15e3, 50e3])   # changes from 5 s on
     run = run_direct(built_fmus["DrillString"], {"friction_speed": 1}, speed, wob, t_end=9.0, step=H,
                      sample_rate=100.0)
-    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.03)), BitRockFriction(friction_speed="slip_rate"))
+    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.03)), BitRockFriction(friction_speed="slip_rate"),
+                 modal=True)   # the FMU's form (solver_form auto at 96 elements)
     n = int(round(9.0 / H))
     bit, torque = [st.bit_speed], [st.bit_torque]
     for k in range(n):                             # the master gives u(t_{k+1}) at each step

@@ -257,7 +257,8 @@ def test_fe_fmu_wrapper_parameters_match_schema():
     sensor depths and well.* parameters under the schema's names, with the schema's units and defaults."""
     from drillstring.model.parameters import SCHEMA, SENSORS
 
-    names = [p for p in SCHEMA if p.name.startswith(("well.", "section[1].", "section[2].", "sensor["))]
+    names = [p for p in SCHEMA if p.name.startswith(("well.", "section[1].", "section[2].", "sensor["))
+             and p.name != "well.survey"]   # the survey text: the Modelica wrapper takes the profile only
     assert len(names) == 13 + 2 * 7 + SENSORS
     flat = compiled("DrillStringDynamics.FMUs.DrillString").to_dict("flat")["variables"]
     lines = [f"  Real v{i}(unit=\"{p.unit}\") = fmu.{p.name} \"{p.name}\";" for i, p in enumerate(names)]
