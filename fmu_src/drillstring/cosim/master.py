@@ -97,7 +97,7 @@ def _embedded_digest(fmu: Path) -> str | None:
 def ensure_fmus(out_dir=None, rebuild: bool = False) -> dict:
     """Paths of DrillString.fmu, DrillStringLumped.fmu and TopDrive.fmu in ``out_dir`` (default
     :func:`drillstring.fmi.build.default_fmu_dir`), (re)built when missing, when DrillString is a build from
-    before the section slots, or when the core they embed is not this package's core (an FMU refuses to share
+    before the point-inertia slots, or when the core they embed is not this package's core (an FMU refuses to share
     a process with a different core).  The string and its mesh are parameters: one build serves every case."""
     from ..fmi import build as fmu_build
     from ..fmi.plumbing_core import core_digest
@@ -109,7 +109,7 @@ def ensure_fmus(out_dir=None, rebuild: bool = False) -> dict:
         from fmpy import read_model_description
 
         md = read_model_description(str(paths["DrillString"]))
-        need = not any(v.name == "well.survey" for v in md.modelVariables)   # a build before the well
+        need = not any(v.name == "point_inertia[1].inertia" for v in md.modelVariables)   # a build before them
     if not need:
         here = core_digest(fmu_build.CORE_SRC)
         need = any(_embedded_digest(p) != here for p in paths.values())

@@ -119,7 +119,7 @@ def native_variables(model: str, fmi: int = 2, **build_options) -> dict:
                 continue
             v = dict(v, name=base, count=1, element_descriptions=[v["description"]], element_names=[v["name"]],
                      element_starts=[v["start"]])
-            v["description"] = ARRAY_DESCRIPTIONS.get(base, re.sub(r"\b(section|sensor) 1\b", r"\1 k",
+            v["description"] = ARRAY_DESCRIPTIONS.get(base, re.sub(r"\b(section|sensor|point inertia) 1\b", r"\1 k",
                                                                    v["description"]))
         else:
             v = dict(v, count=1)
@@ -209,9 +209,10 @@ def element_name(name: str, k: int, fmi: int) -> str:
 
 def field_map(model: str, fmi: int) -> list:
     """(core field, FMU variable) pairs where the two names differ, as the core's errors name them: section
-    fields as sections[i].<field>, the sensors' depths as sensors[i].depth, the others by their field name
+    fields as sections[i].<field>, the sensors' depths as sensors[i].depth, the point inertias' fields as
+    point_inertias[i].<field> (fe_string.h), the others by their field name
     (drillstring.model.parameters)."""
-    from ..model.parameters import SENSORS, fmu_parameters, slot_index
+    from ..model.parameters import POINT_INERTIAS, SENSORS, fmu_parameters, slot_index
 
     out = []
     for p in fmu_parameters(model):
@@ -219,10 +220,12 @@ def field_map(model: str, fmi: int) -> list:
             out.append((f"sections[{('pipe', 'collar').index(p.group)}].{p.field}", p.fmu))
         elif slot_index(p) >= 0:
             out.append((f"sections[{slot_index(p)}].{p.field}", element_name(f"section.{p.field}", slot_index(p) + 1, fmi)))
-        elif p.group != "fmu" and p.field != p.fmu and not p.group.startswith("sensor["):
+        elif p.group != "fmu" and p.field != p.fmu and not p.group.startswith(("sensor[", "point_inertia[")):
             out.append((p.field, p.fmu))
     if "DrillString" in parts(model):
         out += [(f"sensors[{k}].depth", element_name("sensor.depth", k + 1, fmi)) for k in range(SENSORS)]
+        out += [(f"point_inertias[{k}].{f}", element_name(f"point_inertia.{f}", k + 1, fmi))
+                for f in ("depth", "inertia") for k in range(POINT_INERTIAS)]
     return out
 
 

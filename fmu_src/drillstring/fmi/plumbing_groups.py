@@ -65,8 +65,8 @@ def check_sensors(stepper, depths):
 
 def fe_string(model, p):
     """(ChainSystem, BitRockFriction, WellContact) of DrillString's parameters (also DrillingSystem's): the string of
-    the section slots, its Rayleigh damping (from xi or as given) and mass matrix, the bit friction, the wall contact
-    of its well."""
+    the section slots, its Rayleigh damping (from xi or as given) and mass matrix with the point inertias of the
+    slots point_inertia[k].*, the bit friction, the wall contact of its well."""
     from drillstring.model.damping import Rayleigh
     from drillstring.model.fe import fe_system
 
@@ -76,7 +76,26 @@ def fe_string(model, p):
         damping = Rayleigh(p["rayleigh_alpha"], p["rayleigh_beta"])
     geometry = string_geometry(model, p)
     system = fe_system(geometry, damping, mass="lumped" if p["lumped_mass"] else "consistent")
+    points = point_inertias(p, geometry.length)
+    if points:
+        system = system.with_point_inertias(points, geometry.length)
     return system, bit_friction(model, p), string_well(model, p).contact(geometry)
+
+
+def point_inertias(p, length):
+    """The PointInertia of the used point-inertia slots (inertia not 0), slot 1 first, each checked on the string of
+    ``length`` m (the core's checks), a refusal naming the slot (point_inertia[k].depth)."""
+    from drillstring.model.geometry import PointInertia
+    from drillstring.model.parameters import POINT_INERTIAS, point_inertia_name
+
+    out = []
+    for k in range(1, POINT_INERTIAS + 1):
+        inertia = p[point_inertia_name(k, "inertia")]
+        if inertia != 0.0:
+            point = PointInertia(p[point_inertia_name(k, "depth")], inertia)
+            point.validate(length, point_inertia_name(k, ""))
+            out.append(point)
+    return out
 
 
 def topdrive_params(model, p):

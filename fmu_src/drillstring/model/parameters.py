@@ -174,6 +174,9 @@ SLOT_FIELDS = (
     ("shear_modulus", "Pa", 7.96e10, 7.96e10, 7.96e10, (0.0, True), (1e8, 1e12), "shear modulus G of section {k}"),
     ("elements", "1", 64, 32, 10, (1, False), (1, MAX_NODES - 1), "number of finite elements of section {k}"),
 )
+# point-inertia slots (a lab rig's disk, a heavy BHA tool): point_inertia[k].depth and .inertia, k = 1 .. POINT_INERTIAS
+# (FMI 3.0: the arrays point_inertia.depth and point_inertia.inertia of POINT_INERTIAS entries); inertia 0: slot unused
+POINT_INERTIAS = 4
 PAPER_STRING_LENGTH = 2150.0  # [m] slot 1 + slot 2 of the defaults (the sensors' default depths: evenly, top to bit)
 
 
@@ -196,6 +199,11 @@ def sensor_name(k: int, field: str) -> str:
     return f"sensor[{k}].{field}"
 
 
+def point_inertia_name(k: int, field: str) -> str:
+    """The schema and FMI 2.0 name of a field of point-inertia slot k (1-based), e.g. point_inertia[2].depth."""
+    return f"point_inertia[{k}].{field}"
+
+
 def _slots():
     out = []   # field by field, so that each field's slots have consecutive value references (FMI 3.0 arrays)
     for field, unit, d1, d2, d_rest, (lo, lo_open), rng, text in SLOT_FIELDS:
@@ -207,6 +215,14 @@ def _slots():
                       f"measured depth of virtual sensor {k} from the top (0 <= depth <= the string's length)",
                       lower=0.0, fmu=sensor_name(k, "depth"), models=("DrillString",),
                       fmu_range=(0.0, SECTION_SLOTS * 20000.0)))
+    for field, unit, text, rng in (
+            ("depth", "m", "measured depth of point inertia {k} from the top, 0 <= depth <= the string's length (split "
+             "between the two nodes of its element by linear interpolation)", (0.0, SECTION_SLOTS * 20000.0)),
+            ("inertia", "kg.m2", "polar mass moment of inertia of point inertia {k}, added to the mass matrix diagonal "
+             "with its alpha share of the Rayleigh damping (0: slot unused)", (0.0, 1e6))):
+        for k in range(1, POINT_INERTIAS + 1):
+            out.append(_p(point_inertia_name(k, field), unit, 0.0, text.format(k=k), lower=0.0,
+                          fmu=point_inertia_name(k, field), models=("DrillString",), fmu_range=rng))
     return out
 
 
@@ -537,13 +553,15 @@ def sensor_depths(points_above_bit, length: float) -> list:
 
 
 def fmu_values(model: str, *, sections=(), friction=None, damping=None, lumped_mass: bool | None = None,
-               c_hat: float | None = None, topdrive=None, h: float | None = None, sensors=None, well=None) -> dict:
+               c_hat: float | None = None, topdrive=None, h: float | None = None, sensors=None, well=None,
+               point_inertias=None) -> dict:
     """{FMU variable: value} of an FMU's parameters for core objects (a StringGeometry's sections, a
     BitRockFriction, a Rayleigh, a TopDriveParams, ...): the parameter mapping from the core to the FMUs.
     Rayleigh damping is passed as alpha and beta (damping_from_ratio = false); a top drive's gains in use
     as kp and ki with gains_from_mode telling whether they were given; ``sensors``: DrillString's sensor
     depths (sensor 1 first, see sensor_depths); ``well``: DrillString's well (a model.well.Well: its hole, and its
-    profile or its survey as the text well.survey, see _well_value)."""
+    profile or its survey as the text well.survey, see _well_value); ``point_inertias``: DrillString's point
+    inertias (model.geometry.PointInertia, into the slots point_inertia[k].*; the unused slots inertia 0)."""
     out = {}
     for p in fmu_parameters(model):
         g, f = p.group, p.field
@@ -553,6 +571,8 @@ def fmu_values(model: str, *, sections=(), friction=None, damping=None, lumped_m
             out[p.fmu] = _slot_value(sections, p)
         elif g.startswith("sensor[") and sensors is not None:
             out[p.fmu] = float(sensors[int(g[len("sensor["):-1]) - 1])
+        elif g.startswith("point_inertia[") and point_inertias is not None:
+            out[p.fmu] = _point_inertia_value(point_inertias, p)
         elif g == "friction" and friction is not None:
             out[p.fmu] = _code(p, getattr(friction, f))
         elif g == "damping" and f in ("alpha", "beta") and damping is not None:
@@ -586,6 +606,16 @@ def _well_value(well, field: str):
     if hasattr(well.hole, field):
         return getattr(well.hole, field)
     return default(f"well.{field}") if survey else getattr(well.path, field)
+
+
+def _point_inertia_value(points, p: Parameter) -> float:
+    """The value of a point-inertia slot parameter for a list of PointInertia: unused slots 0; ParameterError beyond
+    POINT_INERTIAS points."""
+    if len(points) > POINT_INERTIAS:
+        raise ParameterError("point_inertias", len(points), f"at most {POINT_INERTIAS} point inertias (the point-"
+                             "inertia slots point_inertia[k].* of the DrillString FMUs)")
+    k = int(p.group[len("point_inertia["):-1]) - 1
+    return float(getattr(points[k], p.field)) if k < len(points) else 0.0
 
 
 def slot_index(p: Parameter) -> int:

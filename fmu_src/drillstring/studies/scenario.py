@@ -74,10 +74,10 @@ Case keys (top level, in [[case]] tables, or as lists under [sweep])
       shear_modulus    shear modulus G [Pa] > 0 [7.96e10]
       elements         finite elements in the section [-] >= 1 (required)
       contact_diameter diameter touching the borehole wall [m] >= outer_diameter (with [well]) [D]
-    [[geometry.point_inertias]]  rigid inertias at given depths (a lab rig's disk, a heavy BHA tool; engine
-                       "core", fe model), each split between the two nodes of its element by linear
-                       interpolation and added to the mass matrix diagonal (with its share alpha J of the
-                       Rayleigh damping); each with
+    [[geometry.point_inertias]]  rigid inertias at given depths (a lab rig's disk, a heavy BHA tool; fe
+                       model; engine "fmu": at most 4, the FMUs' slots point_inertia[k].*), each split
+                       between the two nodes of its element by linear interpolation and added to the mass
+                       matrix diagonal (with its share alpha J of the Rayleigh damping); each with
       name             label [point<i>]
       depth            measured depth from the top [m], 0 <= depth <= the string's length (required)
       inertia          polar mass moment of inertia [kg.m2] > 0 (required)
@@ -175,8 +175,8 @@ from ..errors import ParameterError
 from ..model.friction import BitRockFriction
 from ..model.geometry import PointInertia, Section, StringGeometry, paper_string
 from ..model.lumped import LumpedParameters, lumped_node_positions
-from ..model.parameters import (MAX_NODES, SCHEMA, SECTION_SLOTS, SENSORS, SURVEY_STATIONS, SYSTEM_MODEL, check,
-                                default, fmu_values, parts, scenario_key, sensor_depths)
+from ..model.parameters import (MAX_NODES, POINT_INERTIAS, SCHEMA, SECTION_SLOTS, SENSORS, SURVEY_STATIONS,
+                                SYSTEM_MODEL, check, default, fmu_values, parts, scenario_key, sensor_depths)
 from ..model.profiles import Ramp, Table
 from ..model.topdrive import TopDriveParams
 from ..model.well import Hole, Profile, Survey, Well
@@ -362,7 +362,7 @@ class Case:
                           damping=self.damping if fe else None, lumped_mass=(self.mass == "lumped") if fe else None,
                           c_hat=None if fe else self.c_hat, h=self.internal_step,
                           sensors=sensor_depths(self.observation_points, self.geometry.length) if fe else None,
-                          well=self.well if fe else None)
+                          well=self.well if fe else None, point_inertias=self.point_inertias if fe else None)
 
     def lumped_parameters(self) -> LumpedParameters:
         return LumpedParameters.from_geometry(self.geometry, c_hat=self.c_hat)
@@ -888,14 +888,14 @@ class _Resolver:
         return StringGeometry(tuple(out))
 
     def point_inertias(self, geometry, model) -> tuple:
-        """[[geometry.point_inertias]]: checked against the string (core engine, fe model)."""
+        """[[geometry.point_inertias]]: checked against the string (fe model; engine fmu: at most POINT_INERTIAS)."""
         pts = self.get("geometry.point_inertias")
         if not pts:
             return ()
         base = self.where("geometry.point_inertias")
-        for bad, why in ((self.engine == "fmu", "engine = 'fmu': the FMUs take no point inertias yet; use engine = "
-                                                "'core'"), (model != "fe", f"model = {model!r}: point inertias need "
-                                                                          "the fe model")):
+        for bad, why in ((self.engine == "fmu" and len(pts) > POINT_INERTIAS, f"engine = 'fmu': at most "
+                          f"{POINT_INERTIAS} point inertias (the DrillString FMU's slots point_inertia[k].*); use "
+                          "engine = 'core'"), (model != "fe", f"model = {model!r}: point inertias need the fe model")):
             if bad:
                 self.fail("geometry.point_inertias", len(pts), why, "conflict")
         out = []

@@ -1,6 +1,7 @@
 /* The finite-element string of DrillString's parameters, shared by DrillString and DrillingSystem: the section
  * slots (FMI 2.0: section[k].*, a slot of length 0 unused; FMI 3.0: the arrays section.* of n_sections entries and
- * node_speed of n_nodes), Rayleigh damping, mass matrix, bit friction, the well, the virtual sensors' depths, and the
+ * node_speed of n_nodes), Rayleigh damping, mass matrix with the point inertias (point_inertia[k].*, inertia 0
+ * unused), bit friction, the well, the virtual sensors' depths, and the
  * core's stepper of it (prescribed top speed, or driven by a top drive).  Glue only: every equation is in dscore.
  * The well: the hole and the profile well.*, or survey stations: FMI 2.0 the text well.survey (read at
  * fmi2SetString into the value slots VS_survey, model_set_string), FMI 3.0 the arrays survey.* of n_stations
@@ -71,6 +72,27 @@ static int string_sensors(ds_model *m, const double *val, ds_error *e)
             char name[64];
             snprintf(name, sizeof name, "sensors[%d].depth", k);
             snprintf(e->variable, sizeof e->variable, "%s", name);
+            return DS_ERR;
+        }
+    }
+    return DS_OK;
+}
+
+/* the point inertias of the used slots (inertia not 0) onto the assembled chain c with the Rayleigh alpha, slot by
+ * slot (the core's arithmetic in the slots' order); DS_ERR naming point_inertias[k].<field> (k 0-based, as the
+ * sections and sensors: the variable table maps it to the slot's FMU name) */
+static int string_point_inertias(ds_chain *c, const double *val, double alpha, ds_error *e)
+{
+    int k;
+    for (k = 0; k < N_point_inertia_depth; k++) {
+        const double *depth = &val[VR_point_inertia_depth + k], *inertia = &val[VR_point_inertia_inertia + k];
+        if (*inertia != 0.0 && ds_chain_add_point_inertias(c, 1, depth, inertia, alpha, e)) {
+            const char *field = strncmp(e->variable, "point_inertia.", 14) == 0 ? e->variable + 14 : NULL;
+            if (field) {
+                char name[64];
+                snprintf(name, sizeof name, "point_inertias[%d].%.16s", k, field);
+                snprintf(e->variable, sizeof e->variable, "%s", name);
+            }
             return DS_ERR;
         }
     }
@@ -249,7 +271,7 @@ static ds_model *fe_string_new(ds_model *m, const double *val, double t0, const 
     c.k_el = mem + 4 * n;
     c.positions = mem + 5 * n;
     if (ds_fe_assemble(s, n_sec, val[VR_lumped_mass] != 0.0 ? DS_MASS_LUMPED : DS_MASS_CONSISTENT, alpha, beta, &c,
-                       e)) {
+                       e) || string_point_inertias(&c, val, alpha, e)) {
         free(mem);
         free(well_mem);
         return model_wrap(m, NULL);
