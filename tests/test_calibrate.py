@@ -76,9 +76,15 @@ def test_bad_point_inertia_is_refused_naming_the_key(change, key, text):
     assert key in str(e.value) and text in str(e.value)
 
 
-def test_point_inertias_are_refused_by_the_fmu_engine():
-    with pytest.raises(ScenarioError, match="point_inertias.*FMUs take no point inertias"):
-        load_scenario(LAB, engine="fmu")
+def test_more_point_inertias_than_the_fmu_slots_are_refused_by_the_fmu_engine():
+    doc = tomllib.loads(LAB.read_text())
+    doc["geometry"]["point_inertias"] += [{"depth": 0.5 * k, "inertia": 0.01} for k in range(1, 5)]   # the disk first
+    assert len(scenario_from_dict(doc, LAB, engine="core").cases[0].point_inertias) == 5
+    with pytest.raises(ScenarioError, match=r"geometry.point_inertias = 5: engine = 'fmu': at most 4 point inertias"):
+        scenario_from_dict(doc, LAB, engine="fmu")
+    doc["geometry"]["point_inertias"].pop()   # four fill the slots
+    values = scenario_from_dict(doc, LAB, engine="fmu").cases[0].fmu_parameters("DrillString")
+    assert [values[f"point_inertia[{k}].depth"] for k in range(1, 5)] == [3.0, 0.5, 1.0, 1.5]
 
 
 # ------------------------------------------------------------------------------------------ records

@@ -109,6 +109,27 @@ def test_fig6_equals_run_monolithic_in_fmpy(fmus, fmi, set_name):
     f.free()
 
 
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_point_inertia_equals_run_monolithic(fmus, fmi):
+    """A heavy BHA tool (40 kg.m2, 10 m above the bit, inside an element) as the parameters point_inertia[1].*: the
+    FMU equals the monolithic run of the core's string with the same point inertia (with_point_inertias) over 20 s."""
+    from drillstring.model.geometry import PointInertia
+
+    case, values = fig6("fig6_stiff", fmi)
+    tool = PointInertia(case.geometry.length - 10.0, 40.0)
+    values.update({"point_inertia[1].depth": tool.depth, "point_inertia[1].inertia": tool.inertia})
+    system = case.system().with_point_inertias([tool], case.geometry.length)
+    truth = run_monolithic(system, case.friction, case.topdrive, constant(case.rotary_speed_value),
+                           constant(case.wob_value), 20.0, h=case.internal_step, sample_rate=1.0 / DT).data
+    f = Native(fmus[fmi], fmi).init(**values)
+    got = run(f, int(round(20.0 / DT)))
+    assert f.log == []
+    assert_same(got, truth)
+    plain = truth_of(case, t_end=20.0)   # the tool acts: without it the bit turns otherwise
+    assert np.abs(plain["bit_speed"] - truth["bit_speed"]).max() > 1e-3 * np.abs(truth["bit_speed"]).max()
+    f.free()
+
+
 def test_setpoint_ramp_and_wob_profile_equal_the_core_stepper_step_by_step(fmus):
     """Inputs that change every internal step (the communication step h): the FMU holds each over its step as the
     monolithic run's profile gives it at the step's end."""

@@ -123,3 +123,34 @@ def test_bad_survey_refused_at_set_naming_the_station(drillstring_fmu):
     finally:
         f.free()
     assert len(errors) == 1 and "well.survey: station 3 md = 900.0" in errors[0] and "must increase" in errors[0], errors
+
+
+@pytest.mark.parametrize("form", ("tridiagonal", "modal"))
+def test_lab_rig_with_two_point_inertias_in_fmpy_equals_the_core_engine(drillstring_fmu, form):
+    """scenarios/lab_rig.toml with a second point inertia inside an element, engine fmu (its point inertias as the
+    parameters point_inertia[k].*, under our master at a communication step of h), equals the core engine's run of the
+    same scenario in the same form to 1e-12 (tests/native/test_native_point_inertias.py: the native FMUs)."""
+    from drillstring.cosim.master import run_direct
+    from drillstring.studies.study import simulate_case
+    from test_native_point_inertias import OUT as PI_OUT
+    from test_native_point_inertias import core_run, lab_case
+
+    case = lab_case("fmu")
+    values = {**case.fmu_parameters("DrillString"), "solver_form": {"tridiagonal": 1, "modal": 2}[form]}
+    assert values["point_inertia[2].depth"] == 1.05 and values["point_inertia[3].inertia"] == 0.0
+    got = run_direct(drillstring_fmu, values, case.rotary_speed, case.wob, case.t_end, step=case.communication_step,
+                     sample_rate=case.sample_rate)
+    assert got.meta["log"] == []
+    core = lab_case("core")
+    truth = simulate_case(core).data if form == "tridiagonal" else core_run(core, modal=True)
+    assert_same({q: got.data[q] for q in PI_OUT}, {q: truth[q] for q in PI_OUT})
+
+
+def test_bad_point_inertia_refused_naming_the_slot(drillstring_fmu):
+    f = Fmu(drillstring_fmu)
+    try:
+        assert f.initialize(**{"point_inertia[2].depth": 2200.0, "point_inertia[2].inertia": 50.0}) != 0
+        errors = f.errors()
+    finally:
+        f.free()
+    assert len(errors) == 1 and "point_inertia[2].depth = 2200.0" in errors[0] and "below the bit" in errors[0], errors

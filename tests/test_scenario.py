@@ -252,13 +252,12 @@ def test_dict_loader_names_its_source():
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
 @pytest.mark.parametrize("engine", ["fmu", "core"])
 def test_shipped_scenarios_validate(path, engine):
-    if engine == "fmu" and "[[geometry.point_inertias]]" in path.read_text():
-        with pytest.raises(ScenarioError, match=r"point_inertias = .*engine = 'fmu': the FMUs take no point"):
-            load_scenario(path, engine=engine)   # nor the point inertias
-        return
     sc = load_scenario(path, engine=engine)
     if engine == "fmu" and "\n[well]" in path.read_text():   # the DrillString FMUs carry the well as parameters
         assert all(c.well is not None and "well.survey" in c.fmu_parameters("DrillString") for c in sc.cases)
+    if engine == "fmu" and "[[geometry.point_inertias]]" in path.read_text():   # and the point inertias
+        assert all(c.fmu_parameters("DrillString")["point_inertia[1].inertia"] == c.point_inertias[0].inertia > 0
+                   for c in sc.cases)
     assert sc.cases and sc.name == path.stem
     assert {c.friction_speed for c in sc.cases} == {"angular", "slip_rate"}   # both readings everywhere
     if engine == "fmu" and path.read_text().count("[[geometry.sections]]") > 2:
