@@ -2,13 +2,14 @@
 scenarios/lab_rig.toml (a 3 m shaft, its 0.3 kg.m2 disk at the bottom) with a second point inertia inside an element,
 set as the parameters point_inertia[k].* (FMI 3.0: the arrays point_inertia.*) of the FMUs built with the defaults,
 equals the core engine's run of the same scenario to 1e-12 of each output's peak in the tridiagonal and the modal
-form (FMI 2.0 and 3.0, fmpy); DrillingSystem with a point inertia equals the core's monolithic run to 1e-12; a point
+form (FMI 2.0 and 3.0, fmpy; and in the bare C host); DrillingSystem with a point inertia equals the core's monolithic run to 1e-12; a point
 inertia off the string or a negative one is refused naming the slot."""
 
 from __future__ import annotations
 
 import tomllib
 from pathlib import Path
+from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from drillstring.integrate.simulate import run_profile
 from drillstring.integrate.stepper import Stepper
 from drillstring.studies.scenario import scenario_from_dict
 from test_native_equality import assert_same
+from test_native_hosts import c_host  # noqa: F401  (the C host fixture)
 from test_native_sections import configure, set_fmi3
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -122,3 +124,48 @@ def test_bad_point_inertia_refused_naming_the_slot(open_fmu, fmi, case):
     assert status != 0 and len(f.log) == 1, f.log
     text = f.log[0][1]
     assert "\n" not in text and all(w in text for w in words), (words, text)
+
+
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_lab_rig_in_the_c_host_equals_the_core(unzipped, c_host, fmi):  # noqa: F811
+    """The same two point inertias set in a bare C host (no Python in the process; FMI 3.0: the arrays
+    point_inertia.*) equal the core's stepper on the case's string after 3 s at 2 rad/s and 300 N."""
+    from test_native_hosts import BIN, finals, run_host, token, vrs
+
+    d = unzipped[("DrillString", fmi)]
+    v = vrs(d, fmi)
+    case = lab_case()
+    p = {**case.fmu_parameters("DrillString"), "solver_form": 1}
+    types = {sv.get("name"): sv[0].tag if fmi == 2 else sv.tag
+             for sv in ET.parse(d / "modelDescription.xml").getroot().find("ModelVariables")}
+    letter = {"Real": "r", "Float64": "r", "Integer": "i", "Int32": "i", "Boolean": "b"}
+    kind = lambda n: letter[types[n]]  # noqa: E731
+    num = lambda n, x: repr(float(x)) if kind(n) == "r" else str(int(x))  # noqa: E731
+    if fmi == 2:   # the values that differ from the start values (the host takes a limited number of sets)
+        start = {sv.get("name"): sv[0].get("start") for sv in ET.parse(d / "modelDescription.xml").getroot().find(
+            "ModelVariables")}
+        same = lambda n, x: (start[n] == "true") == bool(x) if kind(n) == "b" else float(start[n]) == float(x)  # noqa: E731
+        sets = [f"{kind(n)}:{v[n]}={num(n, x)}" for n, x in p.items() if not same(n, x)]
+    else:
+        size = {"section": 1, "sensor": 16, "point_inertia": 4}
+        arrays = {}
+        for n, x in p.items():
+            base, k, field = n.replace("]", "[").split("[") if "[" in n else (n, "1", "")
+            if int(k) <= size.get(base, 1):
+                arrays.setdefault(f"{base}{field}", {})[int(k)] = x
+        sets = [f"u:{v['n_sections']}=1", f"u:{v['n_nodes']}=11"]
+        sets += [f"{kind(a)}:{v[a]}=" + ",".join(num(a, x) for _, x in sorted(xs.items())) for a, xs in arrays.items()]
+    sets += [f"r:{v['rotary_speed']}=2.0", f"r:{v['wob']}=300.0"]
+    outs = [f"o:{v[n]}" for n in OUT]
+    lib = d / "binaries" / BIN[fmi][0] / "DrillString.so"
+    got = finals(run_host(["env", "-i", str(c_host), str(fmi), str(lib), token(d), "3.0", "0.01", *sets, *outs], env={}))
+    st = Stepper(case.system(), case.friction, h=case.internal_step)
+    st.advance(6000, 2.0, 300.0)
+    for n in OUT:
+        want = getattr(st, n)
+        assert abs(got[v[n]] - want) <= 1e-12 * max(abs(want), 1.0), (n, got[v[n]], want)
+    bare = lab_doc()
+    bare["geometry"]["point_inertias"].pop()
+    other = Stepper(lab_case("core", bare).system(), case.friction, h=case.internal_step)
+    other.advance(6000, 2.0, 300.0)
+    assert abs(other.twist - st.twist) > 1e-6 * abs(st.twist)   # the second point inertia acts
