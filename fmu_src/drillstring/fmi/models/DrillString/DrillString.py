@@ -1,7 +1,8 @@
 """DrillString.fmu: the paper's finite-element drill string (thin wrapper over ``drillstring``).
 
 Inputs rotary_speed [rad/s] and wob [N]; parameters: the string as section slots section[k].* (k = 1 .. 8; a
-slot of length 0 is unused) with their element counts, and the virtual sensors' depths sensor[k].depth; outputs
+slot of length 0 is unused) with their element counts, up to 4 point inertias point_inertia[k].depth / .inertia
+(inertia 0: unused), and the virtual sensors' depths sensor[k].depth; outputs
 at the bit, at the surface and sensor[k].speed / sensor[k].torque (they do not depend on the mesh).  The well:
 the hole and the profile well.*, or the survey text well.survey; outputs hook_load, contact_torque,
 stuck_contact_nodes.  Changing the string, the mesh or the well needs no rebuild.
