@@ -416,7 +416,9 @@ def model_description_fmi3(spec, token, sources) -> bytes:
     tag3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "UInt64": "UInt64"}
     outputs, initial = [], []
     by_name = {v["name"]: v for v in spec["variables"]}
-    for v in spec["variables"]:
+    # the structural parameters first, before the arrays whose <Dimension> names them: fmusim (Reference-FMUs)
+    # resolves a Dimension's valueReference while it reads the variables and crashes on one declared later
+    for v in sorted(spec["variables"], key=lambda v: v["causality"] != "structuralParameter"):
         attrs = {"name": v["name"], "valueReference": str(v["vr"]), "causality": v["causality"],
                  "variability": v["variability"], "description": v["description"]}
         if v["initial"]:
