@@ -5,7 +5,9 @@ vertical, and in wells where every interior node (95) touches the wall: a build 
 (kick-off 0) and straight holes; then the J well of the tests (kick-off at 500 m) and kick-off depths that
 leave fewer nodes in contact.  Per case: CPU time per step (median of --repeat runs, the cases interleaved),
 the ratio to the vertical case, face solves (iterations) per step (mean, max, histogram), the share of steps
-with stuck contact nodes.  The installed core (pip install -e .) is measured, as the package uses it.
+with stuck contact nodes.  Then the top drive (set-point 7.33 rad/s from rest) with every controller (stiff,
+soft_speed, soft_torque, z_torque: their filters and torque feedback) on the vertical string, and the stiff one in
+the J well, each against the stiff top drive's vertical case.  The installed core (pip install -e .) is measured, as the package uses it.
 
 With ``--baseline REV`` (default: the commit before the contact solve) the vertical case is also run on that
 revision's core (its sources from git, compiled -O2 like the package), alternating process by process with the
@@ -29,19 +31,24 @@ import numpy as np
 
 
 def cases():
+    """{name: (well or None, top-drive controller or None, modal form)}."""
+    from drillstring.model.topdrive import CONTROLLERS
     from drillstring.model.well import Hole, Profile, Survey, Well
 
     deg = math.radians
-    out = {"vertical (no well)": None}
-    out["build from surface to 60 deg"] = Well(Profile(kickoff_depth=0.0, hold_inclination=deg(60.0)), Hole())
+    out = {"vertical (no well)": (None, None, False)}
+    out["build from surface to 60 deg"] = (Well(Profile(kickoff_depth=0.0, hold_inclination=deg(60.0)), Hole()), None,
+                                           False)
     for inc in (30.0, 80.0):
-        out[f"straight hole at {inc:g} deg"] = Well(Survey([0.0, 2150.0], [deg(inc)] * 2, [0.0, 0.0]), Hole())
+        out[f"straight hole at {inc:g} deg"] = (Well(Survey([0.0, 2150.0], [deg(inc)] * 2, [0.0, 0.0]), Hole()), None,
+                                                False)
     for kop in (500.0, 1200.0, 1800.0):
-        out[f"J well, kick-off {kop:g} m"] = Well(Profile(kickoff_depth=kop, hold_inclination=deg(60.0)),
-                                                  Hole(shoe_depth=800.0))
-    out["vertical, modal form"] = None   # the form the DrillString FMU ships where no well is set
-    out["top drive (stiff), vertical"] = None
-    out["top drive (stiff), J well 500 m"] = out["J well, kick-off 500 m"]
+        out[f"J well, kick-off {kop:g} m"] = (Well(Profile(kickoff_depth=kop, hold_inclination=deg(60.0)),
+                                                   Hole(shoe_depth=800.0)), None, False)
+    out["vertical, modal form"] = (None, None, True)   # the form the DrillString FMU ships where no well is set
+    for c in CONTROLLERS:   # "stiff" first: the top-drive cases' reference
+        out[f"top drive ({c}), vertical"] = (None, c, False)
+    out["top drive (stiff), J well 500 m"] = (out["J well, kick-off 500 m"][0], "stiff", False)
     return out
 
 
@@ -64,10 +71,9 @@ def main() -> None:
     system = fe_system(g, Rayleigh.from_ratio(0.03))
     from drillstring.model.topdrive import TopDriveParams
 
-    td = TopDriveParams.for_string(g, mode="stiff")
     steppers = {name: Stepper(system, BitRockFriction(), contact=None if w is None else w.contact(g),
-                              topdrive=td if name.startswith("top drive") else None, modal=name.endswith("modal form"))
-                for name, w in cases().items()}
+                              topdrive=None if c is None else TopDriveParams.for_string(g, controller=c), modal=modal)
+                for name, (w, c, modal) in cases().items()}
     n = int(round(args.t_end / 5e-4))
     om, wb, ld = np.array([7.33]), np.array([40e3]), np.zeros(1)
     cpu = {name: [] for name in steppers}
@@ -79,10 +85,11 @@ def main() -> None:
             cpu[name].append(time.thread_time() - c)
     print(f"dscore {K.LIBRARY_PATH.rsplit('/', 1)[-1]}; paper FE string 64+32, Fig. 6 start (7.33 rad/s, 40 kN), "
           f"{args.t_end:g} s = {n} steps at h = 0.5 ms; CPU time per step, median of {args.repeat} interleaved runs; "
-          "the top-drive cases: set-point 7.33 rad/s from rest, stiff tuning, ratio to the top-drive vertical case")
+          "the top-drive cases: set-point 7.33 rad/s from rest, each controller's default tuning (docs/topdrive.md), "
+          "ratio to the stiff top drive's vertical case")
     base_prescribed = float(np.median(cpu["vertical (no well)"])) / n
     base_td = float(np.median(cpu["top drive (stiff), vertical"])) / n
-    print(f"{'case':32s} {'contact':>7s} {'ns/step':>8s} {'ratio':>6s} {'contact ns/step':>15s} "
+    print(f"{'case':34s} {'contact':>7s} {'ns/step':>8s} {'ratio':>6s} {'contact ns/step':>15s} "
           f"{'iter/step':>9s} {'max':>4s} {'stuck steps':>11s}  iterations per step: steps")
     for name, st in steppers.items():
         per = float(np.median(cpu[name])) / n
@@ -92,7 +99,7 @@ def main() -> None:
         mean = it["total"] / it["steps"] if it["steps"] else 0.0
         hist = _histogram(st, n, om, wb, ld) if st.contact is not None else {}
         stuck = _stuck_share(st, n, om, wb, ld) if st.contact is not None else 0.0
-        print(f"{name:32s} {int((ts > 0).sum()):7d} {per * 1e9:8.1f} {per / base:6.2f} {(per - base) * 1e9:15.1f} "
+        print(f"{name:34s} {int((ts > 0).sum()):7d} {per * 1e9:8.1f} {per / base:6.2f} {(per - base) * 1e9:15.1f} "
               f"{mean:9.4f} {it['max']:4d} {stuck:11.3f}  " + ", ".join(f"{k}: {v}" for k, v in hist.items()))
 
 
@@ -163,5 +170,7 @@ if __name__ == "__main__":
 
     with record("core_contact", "C core: the wall-contact solve per step (paper string in deviated wells)",
                 note="Ratios: CPU time per step over the vertical tridiagonal case's (the top-drive cases: over the "
-                     "top-drive vertical case) in the same run; target for the deviated cases <= 3x."):
+                     "stiff top drive's vertical case) in the same run; target for the deviated cases <= 3x. The "
+                     "machine is shared with other jobs (the load average is in the header): absolute figures move "
+                     "with it, the ratios of the interleaved cases much less."):
         main()
