@@ -1,4 +1,5 @@
-"""OMSimulator runs of the drilling-system SSP and of the FMI 3.0 FMUs, recorded in docs/results/omsimulator.md.
+"""OMSimulator runs of the drilling-system SSP, of the DrillingSystem FMU and of the FMI 3.0 FMUs, recorded in
+docs/results/omsimulator.md.
 
     python benchmarks/omsimulator_runs.py --omsimulator PATH [--fmi3 PATH] [--t-end 110] [--fmu-t-end 10]
 
@@ -13,6 +14,9 @@ paths may also come from the environment (OMSIMULATOR, OMSIMULATOR_FMI3).
    a Lua script, once recording every signal and once with node_speed left out of the recorded signals
    (``oms_removeSignalsFromResults``); warnings, errors, rows in the result file, and the outputs against
    the same script with the FMI 2.0 FMU in the ``--omsimulator`` binary.
+3. The DrillingSystem FMU (FMI 2.0, built afresh) alone in ``--omsimulator`` with every controller (the Fig. 6
+   case, 110 s, 10 ms steps; set-point, WOB, slip-rate reading and ``controller`` set by oms_setReal /
+   oms_setInteger after instantiation): warnings, errors, and each output against fmpy's run of the same FMU.
 """
 
 from __future__ import annotations
@@ -32,34 +36,9 @@ from drillstring.studies import system
 
 BUILD = CHECKOUT / "build"
 TEST_WINDOW = 20.0   # s, the run tests/test_ssp_hosts.py makes
-# one FMU in a weakly coupled system, its inputs held (Lua gets no argv: the values come from os.getenv)
-LUA = """
-oms_newModel("m")
-oms_addSystem("m.root", oms_system_wc)
-oms_addSubModel("m.root.fmu", os.getenv("FMU"))
-oms_setResultFile("m", "result.csv")
-oms_setStopTime("m", tonumber(os.getenv("STOP")))
-oms_setFixedStepSize("m.root", 1e-3)
-if os.getenv("LEAVE_OUT") ~= "" then
-  oms_removeSignalsFromResults("m", os.getenv("LEAVE_OUT"))
-end
-oms_instantiate("m")
-for name, value in string.gmatch(os.getenv("INPUTS"), "([%w_]+)=([%d%.%-e]+)") do
-  oms_setReal("m.root.fmu." .. name, tonumber(value))
-end
-oms_initialize("m")
-oms_simulate("m")
-oms_terminate("m")
-oms_delete("m")
-"""
-FMU_CASES = {"DrillString": ("rotary_speed=7.33 wob=40000", "bit_speed"),
-             "DrillStringLumped": ("rotary_speed=7.33 wob=40000", "bit_speed"),
-             "TopDrive": ("speed_setpoint=7.33 load_torque=10000", "rotary_speed")}
-
-
-def counts(log: str) -> tuple:
-    lines = log.splitlines()
-    return sum(x.startswith("warning:") for x in lines), sum(x.startswith("error:") for x in lines)
+FMU_CASES = {"DrillString": ({"rotary_speed": 7.33, "wob": 40e3}, "bit_speed"),
+             "DrillStringLumped": ({"rotary_speed": 7.33, "wob": 40e3}, "bit_speed"),
+             "TopDrive": ({"speed_setpoint": 7.33, "load_torque": 10e3}, "rotary_speed")}
 
 
 def ssp_runs(binary, t_end: float) -> None:
@@ -85,22 +64,10 @@ def binary_version(binary) -> str:
     return (out.stdout or out.stderr).strip().splitlines()[0] if (out.stdout or out.stderr) else "?"
 
 
-def fmu_run(binary, fmu: Path, t_end: float, inputs: str, leave_out: str = ""):
-    """(warnings, errors, result columns {name: array} or None, log, exit status) of the Lua script on one FMU."""
-    with tempfile.TemporaryDirectory(prefix="oms_fmu_") as tmp:
-        (Path(tmp) / "run.lua").write_text(LUA)
-        env = dict(os.environ, FMU=str(fmu), STOP=repr(t_end), INPUTS=inputs, LEAVE_OUT=leave_out)
-        r = subprocess.run([str(binary), "run.lua"], capture_output=True, text=True, cwd=tmp, env=env)
-        log = r.stdout + r.stderr
-        w, e = counts(log)
-        csv = Path(tmp) / "result.csv"
-        data = None
-        if csv.is_file() and csv.stat().st_size:
-            with open(csv) as f:
-                header = [h.strip('"') for h in f.readline().strip().split(",")]   # master quotes the names
-            rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
-            data = {h: rows[:, i] for i, h in enumerate(header)} if rows.size else {h: np.empty(0) for h in header}
-        return w, e, data, log, r.returncode
+def fmu_run(binary, fmu: Path, t_end: float, inputs: dict, leave_out: str = ""):
+    """(warnings, errors, result columns {name: array} or None, log, exit status) of one FMU alone, 1 ms steps."""
+    r = ssp_hosts.run_omsimulator_fmu(binary, fmu, t_end, inputs, leave_out=leave_out)
+    return r.warnings, r.errors, r.data, r.log, r.returncode
 
 
 def print_errors(log: str, most: int = 3) -> None:
@@ -141,6 +108,26 @@ def fmi3_runs(binary, fmi2_binary, t_end: float) -> None:
     print()
 
 
+def drilling_system_runs(binary, t_end: float) -> None:
+    from drillstring.fmi import native_build
+    from drillstring.model.parameters import parameter
+
+    spec = parameter("topdrive.controller")
+    print(f"## The DrillingSystem FMU alone (FMI 2.0, {binary_version(binary)}), Fig. 6 case, {t_end:g} s, "
+          "step 10 ms\n")
+    with tempfile.TemporaryDirectory(prefix="oms_ds_") as tmp:
+        (fmu,) = [p for p in native_build.build(Path(tmp), only=["DrillingSystem"], quiet=True)
+                  if p.parent.name == "fmi2"]
+        for name, code in zip(spec.choices, spec.fmu_codes):
+            values = {"speed_setpoint": 7.33, "wob": 40e3, "friction_speed": 1, "controller": code}
+            run, diff, ref = ssp_hosts.omsimulator_against_fmpy(binary, fmu, values, t_end, 0.01)
+            print(f"  controller = {code} ({name}): {run.warnings} warnings, {run.errors} errors, exit status "
+                  f"{run.returncode}; bit speed peak to peak {np.ptp(ref['bit_speed']):.3g} rad/s")
+            print_errors(run.log)
+            print("    vs fmpy, max |difference| / peak: " + ", ".join(f"{k} {v:.2g}" for k, v in diff.items()))
+    print()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--omsimulator", default=os.environ.get("OMSIMULATOR"), help="OMSimulator v3.0.0 (env OMSIMULATOR)")
@@ -153,6 +140,7 @@ def main():
         ap.error("give --omsimulator PATH (or set OMSIMULATOR): OMSimulator is not installable from the registries")
     system.ensure_ssp()
     ssp_runs(a.omsimulator, a.t_end)
+    drilling_system_runs(a.omsimulator, a.t_end)
     if a.fmi3:
         ssp_runs(a.fmi3, a.t_end)
         fmi3_runs(a.fmi3, a.omsimulator, a.fmu_t_end)
@@ -161,5 +149,5 @@ def main():
 if __name__ == "__main__":
     from _results import record
 
-    with record("omsimulator", "OMSimulator: the drilling-system SSP and the FMI 3.0 FMUs"):
+    with record("omsimulator", "OMSimulator: the drilling-system SSP, the DrillingSystem FMU and the FMI 3.0 FMUs"):
         main()

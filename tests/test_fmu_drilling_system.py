@@ -326,3 +326,54 @@ def test_system_fmu_is_refused_outside_the_fe_top_drive_case(keys):
     doc = {"system_fmu": True, "rotary_speed": {"value": 7.33}, "wob": {"value": 40e3}, **keys}
     with pytest.raises(ScenarioError, match="system_fmu = True: .*(top drive|ssp)"):
         scenario_from_dict(doc, "case")
+
+
+ECOS_RUN = """
+import sys, numpy as np
+from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
+path, out, n, controller = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+names = sys.argv[5:]
+EcosLib.set_log_level("warn")
+values = {"system::speed_setpoint": 7.33, "system::wob": 40e3, "system::friction_speed": 1,
+          "system::controller": controller}
+rows = np.empty((n, len(names)))
+with EcosSimulationStructure() as ss:
+    ss.add_model("system", path)
+    ss.add_parameter_set("fig6", values)
+    with EcosSimulation(structure=ss, step_size=0.01) as sim:
+        sim.init(parameter_set="fig6")
+        for k in range(n):
+            sim.step()
+            rows[k] = [sim.get_real(f"system::{name}") for name in names]
+        sim.terminate()
+np.save(out, rows)
+"""
+
+
+def fmpy_rows(path, t_end, controller: int) -> dict:
+    """fmpy.simulate_fmu of the Fig. 6 case (the FMU's defaults with the set-point, WOB and slip-rate reading set),
+    10 ms steps: the outputs at t_1 .. t_n."""
+    import fmpy
+
+    res = fmpy.simulate_fmu(str(path), stop_time=t_end, step_size=DT, output_interval=DT, output=list(OUTPUTS),
+                            start_values={"speed_setpoint": 7.33, "wob": 40e3, "friction_speed": 1,
+                                          "controller": controller})
+    return {name: res[name][1:] for name in OUTPUTS}
+
+
+@pytest.mark.parametrize("controller", (0, 3))   # stiff, z_torque
+def test_ecos_runs_it_as_one_fmu_as_fmpy_does(fmus, tmp_path, controller):
+    """Ecos (ecospy) with the FMU alone in a simulation structure, its values as a parameter set, 10 ms steps: the
+    outputs equal fmpy's run of the same FMU bit for bit (in a process of its own, like libcosim's)."""
+    pytest.importorskip("ecospy")
+    path = fmus[2].parent / "fmi2" / f"{MODEL}.fmu"
+    n = int(round(20.0 / DT))
+    r = subprocess.run([sys.executable, "-c", ECOS_RUN, str(path), str(tmp_path / "rows.npy"), str(n), str(controller),
+                        *OUTPUTS], capture_output=True, text=True, timeout=600)
+    log = (r.stdout + r.stderr).lower()
+    assert r.returncode == 0 and "warn" not in log and "error" not in log, log[-3000:]
+    rows = np.load(tmp_path / "rows.npy")
+    ref = fmpy_rows(path, 20.0, controller)
+    for k, name in enumerate(OUTPUTS):
+        assert np.array_equal(rows[:, k], ref[name]), (name, np.abs(rows[:, k] - ref[name]).max())
+    assert np.ptp(ref["bit_speed"]) > 1.0

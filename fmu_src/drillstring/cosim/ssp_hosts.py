@@ -12,6 +12,7 @@ it applies no set it is not named); the system inputs keep their start values in
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import subprocess
 import sys
@@ -81,14 +82,20 @@ def run_omsimulator(binary, path, stop_time: float | None = None, workdir=None) 
         if not csv.is_file():
             raise ParameterError("OMSimulator", log[-2000:], "wrote no result file")
         time, bit = _omsimulator_column(csv, f"{SSP_NAME}.{s.name}.DrillString.bit_speed")
-    k = np.rint((time - s.start_time) / s.step).astype(int)
-    # the row written last at each communication point t_k, k = 1 .. n
-    last = {kk: i for i, kk in enumerate(k) if 1 <= kk <= n}
-    if sorted(last) != list(range(1, n + 1)):
-        raise ParameterError("OMSimulator", str(csv), f"has not every communication point 1 .. {n}")
-    idx = [last[kk] for kk in range(1, n + 1)]
+    idx = last_rows(time, s.start_time, s.step, n, first=1)
     command = " ".join(["OMSimulator", *cmd[1:3], Path(path).name])
     return HostRun("omsimulator", command, time[idx], bit[idx], warnings, errors, log)
+
+
+def last_rows(time, start: float, step: float, n: int, first: int = 0) -> list:
+    """Indices of the row OMSimulator's result file wrote last at each communication point t_k = start + k step,
+    k = first .. n (it writes a row before and after each step)."""
+    k = np.rint((np.asarray(time) - start) / step).astype(int)
+    last = {kk: i for i, kk in enumerate(k) if first <= kk <= n}
+    if sorted(last) != list(range(first, n + 1)):
+        raise ParameterError("OMSimulator result", f"{len(k)} rows",
+                             f"has not every communication point {first} .. {n}")
+    return [last[kk] for kk in range(first, n + 1)]
 
 
 def _omsimulator_column(csv: Path, name: str):
@@ -97,6 +104,92 @@ def _omsimulator_column(csv: Path, name: str):
     cols = [header.index("time"), header.index(name)]
     data = np.loadtxt(csv, delimiter=",", skiprows=1, usecols=cols, ndmin=2)
     return data[:, 0], data[:, 1]
+
+
+# one FMU in a weakly coupled system, its inputs and parameters set after instantiation (Lua gets no argv: the
+# values come from os.getenv)
+OMS_FMU_LUA = """
+oms_newModel("m")
+oms_addSystem("m.root", oms_system_wc)
+oms_addSubModel("m.root.fmu", os.getenv("FMU"))
+oms_setResultFile("m", "result.csv")
+oms_setStopTime("m", tonumber(os.getenv("STOP")))
+oms_setFixedStepSize("m.root", tonumber(os.getenv("STEP")))
+if os.getenv("LEAVE_OUT") ~= "" then
+  oms_removeSignalsFromResults("m", os.getenv("LEAVE_OUT"))
+end
+oms_instantiate("m")
+for name, value in string.gmatch(os.getenv("REALS"), "([%w_%[%]%.]+)=([%d%.%-e+]+)") do
+  oms_setReal("m.root.fmu." .. name, tonumber(value))
+end
+for name, value in string.gmatch(os.getenv("INTEGERS"), "([%w_%[%]%.]+)=([%d%-]+)") do
+  oms_setInteger("m.root.fmu." .. name, tonumber(value))
+end
+oms_initialize("m")
+oms_simulate("m")
+oms_terminate("m")
+oms_delete("m")
+"""
+
+
+@dataclass
+class FmuRun:
+    warnings: int
+    errors: int
+    data: dict | None       # {result-file column: array} (None: no result file)
+    log: str
+    returncode: int
+
+
+def run_omsimulator_fmu(binary, fmu, stop_time: float, reals: dict, integers: dict | None = None, step: float = 1e-3,
+                        leave_out: str = "") -> FmuRun:
+    """One FMU alone in OMSimulator (:data:`OMS_FMU_LUA`): ``reals`` and ``integers`` = {variable: value} set
+    after instantiation (inputs and parameters), fixed step ``step``; ``leave_out``: a regular expression of
+    signals left out of the result file (``oms_removeSignalsFromResults``).  The result columns are named
+    ``m.root.fmu.<variable>``."""
+    def pairs(values):
+        return " ".join(f"{k}={v!r}" for k, v in (values or {}).items())
+
+    with tempfile.TemporaryDirectory(prefix="oms_fmu_") as tmp:
+        (Path(tmp) / "run.lua").write_text(OMS_FMU_LUA)
+        env = dict(os.environ, FMU=str(Path(fmu).resolve()), STOP=repr(float(stop_time)), STEP=repr(float(step)),
+                   REALS=pairs(reals), INTEGERS=pairs(integers), LEAVE_OUT=leave_out)
+        r = subprocess.run([str(binary), "run.lua"], capture_output=True, text=True, cwd=tmp, env=env)
+        log = r.stdout + r.stderr
+        csv = Path(tmp) / "result.csv"
+        data = None
+        if csv.is_file() and csv.stat().st_size:
+            with open(csv) as f:
+                header = [h.strip('"') for h in f.readline().strip().split(",")]   # master quotes the names
+            rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+            data = {h: rows[:, i] for i, h in enumerate(header)} if rows.size else {h: np.empty(0) for h in header}
+    lines = log.splitlines()
+    return FmuRun(sum(x.startswith("warning:") for x in lines), sum(x.startswith("error:") for x in lines), data, log,
+                  r.returncode)
+
+
+DRILLING_SYSTEM_OUTPUTS = ("bit_speed", "bit_torque", "surface_torque", "quill_speed", "motor_torque")
+
+
+def omsimulator_against_fmpy(binary, fmu, values: dict, stop_time: float, step: float,
+                             outputs=DRILLING_SYSTEM_OUTPUTS) -> tuple:
+    """One FMU in OMSimulator (:func:`run_omsimulator_fmu`, ``values`` = {variable: float or int}) and in
+    ``fmpy.simulate_fmu`` (the same values as start values), fixed step ``step``: (the OMSimulator run, {output:
+    max |OMSimulator - fmpy| over t_0 .. t_n / fmpy's peak}, fmpy's result)."""
+    import fmpy
+
+    n = int(round(stop_time / step))
+    reals = {k: v for k, v in values.items() if isinstance(v, float)}
+    integers = {k: v for k, v in values.items() if isinstance(v, int) and not isinstance(v, bool)}
+    run = run_omsimulator_fmu(binary, fmu, stop_time, reals, integers, step=step)
+    ref = fmpy.simulate_fmu(str(fmu), stop_time=stop_time, step_size=step, output_interval=step, output=list(outputs),
+                            start_values=values)
+    if run.data is None:
+        return run, {}, ref
+    idx = last_rows(run.data["time"], 0.0, step, n)
+    diff = {name: float(np.abs(run.data[f"m.root.fmu.{name}"][idx] - ref[name]).max() / np.abs(ref[name]).max())
+            for name in outputs}
+    return run, diff, ref
 
 
 # ------------------------------------------------------------------------------------ libcosim, Ecos

@@ -82,13 +82,9 @@ def fe_string(model, p):
 def topdrive_params(model, p):
     """TopDriveParams of TopDrive's parameters (also DrillingSystem's): kp, ki and torque_feedback unused when
     gains_from_mode."""
-    from drillstring.model.parameters import core_values
     from drillstring.model.topdrive import TopDriveParams
 
-    kw = core_values(model, "topdrive", p)
-    if core_values(model, "fmu", p)["gains_from_mode"]:  # kp, ki and torque_feedback are then not used
-        kw["kp"] = kw["ki"] = kw["torque_feedback"] = None
-    return TopDriveParams(**kw)
+    return TopDriveParams.from_fmu(model, p)
 
 
 def declare_topdrive_outputs(slave, speed, speed_text):

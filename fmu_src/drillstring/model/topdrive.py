@@ -26,7 +26,7 @@ import numpy as np
 from .chain import ChainSystem
 from ..errors import ParameterError, check_nonnegative, check_positive
 from .geometry import StringGeometry, paper_string
-from .parameters import default, parameter
+from .parameters import core_values, default, parameter
 
 MODES = parameter("topdrive.mode").choices
 CONTROLLERS = parameter("topdrive.controller").choices
@@ -106,6 +106,15 @@ class TopDriveParams:
     def controller_in_use(self) -> str:
         """The controller the core runs: ``controller``, or soft_speed for the former mode "soft"."""
         return "soft_speed" if self.controller == "stiff" and self.mode == "soft" else self.controller
+
+    @classmethod
+    def from_fmu(cls, model: str, values: dict) -> "TopDriveParams":
+        """The parameters an FMU (TopDrive, DrillingSystem) runs with, from its variables {FMU name: value}: kp,
+        ki and torque_feedback unused when gains_from_mode."""
+        kw = core_values(model, "topdrive", values)
+        if core_values(model, "fmu", values)["gains_from_mode"]:  # kp, ki and torque_feedback are then not used
+            kw["kp"] = kw["ki"] = kw["torque_feedback"] = None
+        return cls(**kw)
 
     @classmethod
     def for_string(cls, geometry: StringGeometry, **kw) -> "TopDriveParams":

@@ -151,14 +151,49 @@ def run_case(case, progress=None, fmu_root=None):
                          "step": case.communication_step, "scheme": case.coupling_scheme})
 
 
-def host_references(path, parameter_set: str = DEFAULT_SET, t_end: float = 20.0) -> dict:
+def read_ssv(path) -> dict:
+    """{name: value} of a parameter set file (.ssv): Integer values as int, Boolean as bool, Real as float."""
+    from xml.etree import ElementTree as ET
+
+    kinds = {"Real": float, "Integer": int, "Boolean": lambda v: v in ("true", "1")}
+    out = {}
+    for par in ET.parse(path).getroot().findall(".//{*}Parameter"):
+        (typed,) = list(par)
+        out[par.get("name")] = kinds[typed.tag.split("}")[-1]](typed.get("value"))
+    return out
+
+
+def write_tuned_ssp(path, ssv, base: str = DEFAULT_SET, fmu_root=None) -> tuple:
+    """The drilling-system SSP (both forms, at ``path`` and its osp path) with one parameter set: ``base`` with
+    the TopDrive values of ``ssv`` (a file ``drillstring tune --ssp-set`` wrote), named ``<base>_<controller>``;
+    the FMUs are those :func:`ssp_fmus` picks in ``fmu_root``.  Returns (path, set name, the case it runs: the
+    base set's case with the top drive the set gives the TopDrive FMU)."""
+    from dataclasses import replace
+
+    from ..model.topdrive import TopDriveParams
+
+    values = {**parameter_sets()[base][1], **read_ssv(ssv)}
+    td = TopDriveParams.from_fmu("TopDrive", {k.split(".", 1)[1]: v for k, v in values.items()
+                                              if k.startswith("TopDrive.")})
+    name = f"{base}_{td.controller_in_use}"
+    case = replace(case_of(base), topdrive=td)
+    check_set(case, STEP)
+    sets = {name: (f"{PARAMETER_SETS[base][0]}; top drive from {Path(ssv).name} (drillstring tune)", values)}
+    fmus = ssp_fmus(Path(fmu_root) if fmu_root else default_fmu_dir())
+    path = write_ssp(path, fmus, sets, name)
+    write_ssp(osp_path(path), fmus, sets, name, form="osp")
+    return path, name, case
+
+
+def host_references(path, parameter_set: str = DEFAULT_SET, t_end: float = 20.0, case=None) -> dict:
     """What a run of the SSP in another host (:mod:`drillstring.cosim.ssp_hosts`) is compared with: the
-    bit speed at t_1 .. t_n of the monolithic truth of the set's case and of our master's Jacobi run of
-    ``path``, both with the set-point and WOB held at their start values from t0, as the hosts run it."""
+    bit speed at t_1 .. t_n of the monolithic truth of the set's case (``case``: another, e.g. from
+    :func:`write_tuned_ssp`) and of our master's Jacobi run of ``path``, both with the set-point and WOB held
+    at their start values from t0, as the hosts run it."""
     from ..cosim.master import run_monolithic
     from ..model.profiles import constant
 
-    case = case_of(parameter_set)
+    case = case_of(parameter_set) if case is None else case
     step = read_ssp(path).step
     truth = run_monolithic(case.system(), case.friction, case.topdrive, constant(case.rotary_speed_value),
                            constant(case.wob_value), t_end, h=case.internal_step, sample_rate=1.0 / step)
