@@ -16,10 +16,14 @@ Measured:
   speed, one doStep, one get of five outputs; at 10 ms and 1 ms; the FMI layer's cost per communication step =
   (C host wall - core wall) / communication steps;
 * fmpy (FMU2Slave / FMU3Slave, ctypes arrays allocated once): the same per-step calls, at 10 ms;
-* instantiate -> end of the first doStep (10 ms) in the C host, at 96 and at 2000 elements (1334 + 666).
+* instantiate -> end of the first doStep (10 ms) in the C host, at 96 and at 2000 elements (1334 + 666);
+* --fmi 2: the DrillingSystem FMU (top drive + string) with every controller (stiff, soft_speed, soft_torque,
+  z_torque) in the C host at 10 ms, tridiagonal, the ramp on the set-point, beside the core with the same top drive.
 
 Each figure is the median of --repeat runs; the forms' runs alternate.  Real-time factor = simulated seconds /
-wall seconds.  The last line is one JSON object with every figure.  Nothing is asserted: the machine may be busy.
+wall seconds.  The last line is one JSON object with every figure.  Nothing is asserted: the machine is shared with
+other jobs (its load average is in the header of the results file), so the ratios of runs made side by side are
+the figures to read.
 """
 
 from __future__ import annotations
@@ -62,16 +66,19 @@ def meta(d: Path):
     return token, vr
 
 
-def host_run(host, fmi, d, dt, stop=T_END, form="modal", params=None):
+def host_run(host, fmi, d, dt, stop=T_END, form="modal", params=None, model="DrillString", speed="rotary_speed",
+             integers=None):
+    """(instantiate -> end of the first step, the run after it) [s] in the C host; ``params``: section elements,
+    ``integers``: other Integer parameters {name: value}; ``speed``: the input the ramp drives."""
     token, vr = meta(d)
-    ints = {"solver_form": FORMS[form], **(params or {})}
+    ints = {"solver_form": FORMS[form], **(params or {}), **(integers or {})}
     structural = []
     if fmi == 3 and params:
         ints = {"solver_form": FORMS[form], "section.elements": ",".join(str(v) for v in params.values())}
         structural = [f"u:{vr['n_nodes']}={1 + sum(params.values())}"]
-    lib = d / "binaries" / ("linux64" if fmi == 2 else "x86_64-linux") / "DrillString.so"
+    lib = d / "binaries" / ("linux64" if fmi == 2 else "x86_64-linux") / f"{model}.so"
     cmd = [str(host), str(fmi), str(lib), token, repr(stop), repr(dt), f"r:{vr['wob']}=40000",
-           f"ramp:{vr['rotary_speed']}={OMEGA}:{RAMP}", *structural, *[f"i:{vr[k]}={v}" for k, v in ints.items()],
+           f"ramp:{vr[speed]}={OMEGA}:{RAMP}", *structural, *[f"i:{vr[k]}={v}" for k, v in ints.items()],
            *[f"o:{vr[o]}" for o in OUTPUTS]]
     out = subprocess.run(["env", "-i", *cmd], capture_output=True, text=True, check=True).stdout
     line = [x for x in out.splitlines() if x.startswith("timing")][0]
@@ -80,8 +87,9 @@ def host_run(host, fmi, d, dt, stop=T_END, form="modal", params=None):
     return first, run - first   # the run after the first step: without the set-up
 
 
-def core_run(form):
-    """Wall seconds of the C core (this process's -O2 build) for the same case in one advance call."""
+def core_run(form, controller=None):
+    """Wall seconds of the C core (this process's -O2 build) for the same case in one advance call (``controller``:
+    driven through the top drive with that controller, the ramp on its set-point)."""
     import numpy as np
 
     from drillstring.integrate.stepper import Stepper
@@ -89,8 +97,11 @@ def core_run(form):
     from drillstring.model.fe import fe_system
     from drillstring.model.friction import BitRockFriction
     from drillstring.model.geometry import paper_string
+    from drillstring.model.topdrive import TopDriveParams
 
-    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.03)), BitRockFriction(), modal=form == "modal")
+    td = None if controller is None else TopDriveParams.for_string(paper_string(), controller=controller)
+    st = Stepper(fe_system(paper_string(), Rayleigh.from_ratio(0.03)), BitRockFriction(), modal=form == "modal",
+                 topdrive=td)
     n = int(round(T_END / st.h))
     t = (np.arange(n) + 1) * st.h   # the host sets the ramp's value at the start of each 10 ms step; same cost
     om = OMEGA * np.minimum(1.0, t / RAMP)
@@ -151,6 +162,33 @@ def fmpy_run(fmi, d, dt, solver_form=0):
     s.terminate()
     s.freeInstance()
     return wall
+
+
+def system_runs(host, nb, td: Path, repeat: int, vertical: dict) -> dict:
+    """The DrillingSystem FMU (FMI 2.0, solver_form tridiagonal: what auto takes with a top drive) with every
+    controller in the C host at 10 ms, the ramp on the set-point, beside the core with the same top drive and beside
+    the prescribed-speed DrillString runs above (same process, same load)."""
+    from drillstring.model.parameters import parameter
+
+    spec = parameter("topdrive.controller")
+    d = unzip(nb.build(td / "s", only=["DrillingSystem"], versions=(2,), quiet=True)[0], td / "us")
+    samples = {c: {"core_s": [], "c_host_10ms_s": []} for c in spec.choices}
+    for _ in range(repeat):
+        for c, code in zip(spec.choices, spec.fmu_codes):
+            samples[c]["core_s"].append(core_run("tridiagonal", c))
+            samples[c]["c_host_10ms_s"].append(host_run(host, 2, d, 0.01, form="tridiagonal", model="DrillingSystem",
+                                                        speed="speed_setpoint", integers={"controller": code})[1])
+    print("--- DrillingSystem (top drive + string, solver_form = tridiagonal), the 110 s paper case with the ramp on "
+          "the set-point, C host at 10 ms; ratios to the prescribed-speed tridiagonal DrillString above")
+    out = {}
+    for c in spec.choices:
+        r = out[c] = {k: statistics.median(v) for k, v in samples[c].items()}
+        sim = T_END - 0.01
+        print(f"{c:12s} core {r['core_s'] / (T_END / 5e-4) * 1e9:.0f} ns per internal step "
+              f"({r['core_s'] / vertical['core_s']:.2f}x); C host {sim / r['c_host_10ms_s']:.0f}x real time "
+              f"= {(sim / r['c_host_10ms_s']) / (T_END / r['core_s']):.2f}x the core's speed "
+              f"({r['c_host_10ms_s'] / vertical['c_host_10ms_s']:.2f}x the DrillString C host's time)")
+    return out
 
 
 def median_of(repeat, f):
@@ -214,6 +252,8 @@ def main(argv=None) -> int:
         print(f"--- modal (shipped at 96 elements) vs tridiagonal, 110 s paper case in the C host at 10 ms: "
               f"{t['c_host_10ms_s'] / m['c_host_10ms_s']:.2f}x faster (target >= 2x); at 1 ms "
               f"{t['c_host_1ms_s'] / m['c_host_1ms_s']:.2f}x; the cores alone {t['core_s'] / m['core_s']:.2f}x")
+        if a.fmi == 2:
+            res["drilling_system"] = system_runs(host, nb, td, a.repeat, res["tridiagonal"])
     try:
         res["load_average_1min"] = float(open("/proc/loadavg").read().split()[0])
     except OSError:
