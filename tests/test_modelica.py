@@ -368,7 +368,7 @@ def fe_example(n_pipe: int, n_collar: int):
     return simulate(harness(body, name=f"FE{n_pipe}x{n_collar}"), 110.0)
 
 
-@pytest.mark.parametrize("mesh", [(16, 8), (64, 32)], ids=["16+8", "64+32"])
+@pytest.mark.parametrize("mesh", [(16, 8), pytest.param((64, 32), marks=pytest.mark.slow)], ids=["16+8", "64+32"])
 def test_fe_example_matches_core_same_discretisation(mesh):
     r = fe_example(*mesh)
     n = sum(mesh)
@@ -416,7 +416,7 @@ def model_matrices(n_pipe: int, n_collar: int):
     return J, k
 
 
-@pytest.mark.parametrize("mesh", [(16, 8), (64, 32)], ids=["16+8", "64+32"])
+@pytest.mark.parametrize("mesh", [(16, 8), pytest.param((64, 32), marks=pytest.mark.slow)], ids=["16+8", "64+32"])
 def test_natural_frequencies_match_core_modal_analysis(mesh):
     from scipy.linalg import eigh
 
