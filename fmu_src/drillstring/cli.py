@@ -221,6 +221,17 @@ def _calibrate(args) -> int:
     return 0
 
 
+
+def _string_arguments(parser, scenario_help, case_help):
+    """The arguments that name a string: a scenario (and its case), else the paper's with its element counts."""
+    parser.add_argument("scenario", nargs="?", metavar="SCENARIO", help=scenario_help)
+    parser.add_argument("--case", metavar="NAME", help=case_help)
+    parser.add_argument("--pipe-elements", type=int, help="without SCENARIO: elements in the drill pipe (default 64)")
+    parser.add_argument("--collar-elements", type=int,
+                        help="without SCENARIO: elements in the collars (default 32)")
+    parser.add_argument("--mass", choices=("consistent", "lumped", "mixed"),
+                        help="FE mass matrix (default: the scenario's, else consistent)")
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="drillstring", description="Torsional stick-slip of drill strings: models, FMUs, studies.")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -228,13 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="FE natural frequencies of a string (top clamped, bit free) against the exact "
                                    "continuous multi-section shaft; the paper's string (with its Table 2) when no "
                                    "scenario is given.")
-    m.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario file (TOML) whose string to analyse "
-                   "(default: the paper's Table 1 string)")
-    m.add_argument("--case", metavar="NAME", help="the case whose string to use, when the cases differ")
-    m.add_argument("--pipe-elements", type=int, help="without SCENARIO: elements in the drill pipe (default 64)")
-    m.add_argument("--collar-elements", type=int, help="without SCENARIO: elements in the collars (default 32)")
-    m.add_argument("--mass", choices=("consistent", "lumped", "mixed"),
-                   help="FE mass matrix (default: the scenario's, else consistent)")
+    _string_arguments(m, "scenario file (TOML) whose string to analyse (default: the paper's Table 1 string)",
+                      "the case whose string to use, when the cases differ")
     m.add_argument("--n-modes", type=int, default=10, help="number of modes (default 10)")
     m.add_argument("--json", action="store_true", help="print JSON (structure: docs/scenarios.md)")
     m.set_defaults(func=_modes)
@@ -244,13 +250,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "(FE), the impedance of its top section, the gains of each controller "
                                    "(stiff, soft_speed, soft_torque, z_torque; f_c = the first mode) and their "
                                    "reflection coefficient R at the first three modes (docs/topdrive.md).")
-    t.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario file (TOML); its [topdrive] gives the "
-                   "inertia, filters and limits (default: the paper's string and the default top drive)")
-    t.add_argument("--case", metavar="NAME", help="the case whose string and top drive to use")
-    t.add_argument("--pipe-elements", type=int, help="without SCENARIO: elements in the drill pipe (default 64)")
-    t.add_argument("--collar-elements", type=int, help="without SCENARIO: elements in the collars (default 32)")
-    t.add_argument("--mass", choices=("consistent", "lumped", "mixed"),
-                   help="FE mass matrix (default: the scenario's, else consistent)")
+    _string_arguments(t, "scenario file (TOML); its [topdrive] gives the inertia, filters and limits (default: the "
+                      "paper's string and the default top drive)", "the case whose string and top drive to use")
     t.add_argument("--json", action="store_true", help="print JSON")
     t.add_argument("--out", metavar="DIR", help="write tune.json and reflection.png (R(f) of each controller) there")
     t.add_argument("--ssp-set", metavar="FILE", help="write one controller's tuning as an SSP parameter set (.ssv)")

@@ -539,6 +539,15 @@ static char *copy_text(const char *text)
     return c;
 }
 
+#ifndef MV_STRING_VR
+/* a String get/set on a model without String variables */
+static int no_strings(ds_inst *inst, const char *function, const unsigned *vr, size_t n)
+{
+    dsi_error(inst, "%s: value reference %u: %s has no String variables", function, n ? vr[0] : 0u, MV_MODEL_ID);
+    return DSI_ERROR;
+}
+#endif
+
 int dsi_set_strings(ds_inst *inst, const char *function, const unsigned *vr, size_t n, const char *const *value)
 {
 #ifdef MV_STRING_VR
@@ -584,8 +593,7 @@ int dsi_set_strings(ds_inst *inst, const char *function, const unsigned *vr, siz
     return DSI_OK;
 #else
     (void)value;
-    dsi_error(inst, "%s: value reference %u: %s has no String variables", function, n ? vr[0] : 0u, MV_MODEL_ID);
-    return DSI_ERROR;
+    return no_strings(inst, function, vr, n);
 #endif
 }
 
@@ -599,8 +607,7 @@ int dsi_get_strings(ds_inst *inst, const char *function, const unsigned *vr, siz
     return DSI_OK;
 #else
     (void)value;
-    dsi_error(inst, "%s: value reference %u: %s has no String variables", function, n ? vr[0] : 0u, MV_MODEL_ID);
-    return DSI_ERROR;
+    return no_strings(inst, function, vr, n);
 #endif
 }
 
