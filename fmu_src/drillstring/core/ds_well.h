@@ -106,7 +106,7 @@ DS_API double ds_contact_steps(const ds_stepper *st);          /* steps with con
 DS_API void   ds_contact_node_torques(const ds_stepper *st, double *out);
 DS_API void   ds_contact_node_bounds(const ds_stepper *st, double *t_static, double *t_kinetic);
 
-/* ---- internal (dscore.c <-> ds_well.c) */
+/* ---- internal (the stepper's files <-> ds_well.c) */
 typedef struct ds_contact ds_contact;
 typedef double (*ds__bit_law)(double v_pred, double sigma, double wob, const double *fr, double *mode);
 /* the top drive's coupling in motor mode: its law gives the step-average motor torque and the torque on bit for
