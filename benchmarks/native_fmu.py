@@ -15,7 +15,9 @@ Measured:
 * C host (tests/c_host/native_host.c, no Python in the process): per communication step one set of the rotary
   speed, one doStep, one get of five outputs; at 10 ms and 1 ms; the FMI layer's cost per communication step =
   (C host wall - core wall) / communication steps;
-* fmpy (FMU2Slave / FMU3Slave, ctypes arrays allocated once): the same per-step calls, at 10 ms;
+* fmpy (FMU2Slave / FMU3Slave, ctypes arrays allocated once): the same per-step calls, at 10 ms; beside it
+  fmpy's own cost (the same three calls with the doStep replaced by a get, no model work) and the best ratio to
+  the C host that this cost allows, C host / (C host + fmpy's own cost);
 * instantiate -> end of the first doStep (10 ms) in the C host, at 96 and at 2000 elements (1334 + 666);
 * --fmi 2: the DrillingSystem FMU (top drive + string) with every controller (stiff, soft_speed, soft_torque,
   z_torque) in the C host at 10 ms, tridiagonal, the ramp on the set-point, beside the core with the same top drive.
@@ -111,7 +113,9 @@ def core_run(form, controller=None):
     return time.perf_counter() - t0
 
 
-def fmpy_run(fmi, d, dt, solver_form=0):
+def fmpy_run(fmi, d, dt, solver_form=0, model_work=True):
+    """fmpy's wall time for the 110 s case at ``dt``: per step set, doStep, get.  ``model_work`` False: the
+    doStep replaced by a second get (the same three fmpy calls, no model work): fmpy's own cost, the floor."""
     from fmpy import read_model_description
 
     md = read_model_description(str(d))
@@ -151,12 +155,18 @@ def fmpy_run(fmi, d, dt, solver_form=0):
         in_val[1] = WOB
         if fmi == 2:
             setr(c, in_vr, 2, in_val)
-            step(c, t, dt, 1)
+            if model_work:
+                step(c, t, dt, 1)
+            else:
+                getr(c, out_vr, len(OUTPUTS), out_val)
             getr(c, out_vr, len(OUTPUTS), out_val)
         else:
             setr(c, in_vr, 2, in_val, 2)
-            step3(c, t, dt, True, ctypes.byref(flags[0]), ctypes.byref(flags[1]), ctypes.byref(flags[2]),
-                  ctypes.byref(last))
+            if model_work:
+                step3(c, t, dt, True, ctypes.byref(flags[0]), ctypes.byref(flags[1]), ctypes.byref(flags[2]),
+                      ctypes.byref(last))
+            else:
+                getr(c, out_vr, len(OUTPUTS), out_val, len(OUTPUTS))
             getr(c, out_vr, len(OUTPUTS), out_val, len(OUTPUTS))
     wall = time.perf_counter() - t0
     s.terminate()
@@ -218,6 +228,7 @@ def main(argv=None) -> int:
             "c_host_10ms_s": lambda form: host_run(host, a.fmi, d, 0.01, form=form)[1],
             "c_host_1ms_s": lambda form: host_run(host, a.fmi, d, 0.001, form=form)[1],
             "fmpy_10ms_s": lambda form: fmpy_run(a.fmi, d, 0.01, FORMS[form]),
+            "fmpy_floor_10ms_s": lambda form: fmpy_run(a.fmi, d, 0.01, FORMS[form], model_work=False),
             "first_step_96_s": lambda form: host_run(host, a.fmi, d, 0.01, 0.01, form)[0],
             "first_step_2000_s": lambda form: host_run(host, a.fmi, d, 0.01, 0.01, form, BIG)[0],
             "c_host_10ms_2000_s_for_20s": lambda form: host_run(host, a.fmi, d, 0.01, 20.0, form, BIG)[1],
@@ -244,6 +255,13 @@ def main(argv=None) -> int:
                   "(C host - core) / steps: set, doStep, get of 5 outputs)")
             print(f"fmpy, 10 ms steps: {r['fmpy_10ms_s']:.3f} s -> {T_END / r['fmpy_10ms_s']:.0f}x real time = "
                   f"{r['c_host_10ms_s'] / r['fmpy_10ms_s']:.2f}x the C host  (target >= 0.7x)")
+            n_comm = T_END / 0.01
+            r["fmpy_us_per_comm_step"] = r["fmpy_floor_10ms_s"] / n_comm * 1e6
+            r["fmpy_bound_ratio"] = r["c_host_10ms_s"] / (r["c_host_10ms_s"] + r["fmpy_floor_10ms_s"])
+            print(f"fmpy's own cost (the same 3 calls per step, the doStep replaced by a get: no model work): "
+                  f"{r['fmpy_us_per_comm_step']:.2f} us per communication step, beside the C host's "
+                  f"{r['c_host_10ms_s'] / n_comm * 1e6:.2f} us -> fmpy can reach at most "
+                  f"{r['fmpy_bound_ratio']:.2f}x the C host with this FMU")
             print(f"instantiate -> end of first doStep (10 ms): {r['first_step_96_s'] * 1e3:.2f} ms at 96 elements, "
                   f"{r['first_step_2000_s'] * 1e3:.1f} ms at 2000 elements")
             print(f"C host, 10 ms steps, 2000 elements (20 s after the first step): "

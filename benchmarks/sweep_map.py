@@ -45,9 +45,9 @@ def core_only(specs) -> list:
         st = S._stepper(c, S.run_form(c))
         st.reset()
         _, _, om, wb, ld = _inputs(st, c.rotary_speed, c.wob, None, c.t_end, c.sample_rate)
-        t0 = time.process_time()
+        t0 = time.thread_time()
         st._run(om.size, om, wb, ld)
-        out.append(time.process_time() - t0)
+        out.append(time.thread_time() - t0)
     return out
 
 

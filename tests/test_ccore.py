@@ -224,6 +224,56 @@ def test_advance_with_a_bad_value_inside_a_sequence_is_atomic():
     assert np.array_equal(st.get_state(), before)
 
 
+def _sampled_cases():
+    from drillstring.model.well import Hole, Profile, Well
+
+    well = Well(Profile(kickoff_depth=500.0, hold_inclination=math.radians(60.0)), Hole(shoe_depth=800.0))
+    g = paper_string()
+    return {"tridiagonal": lambda: fe_stepper(), "modal": lambda: fe_stepper(modal=True),
+            "top drive": lambda: fe_stepper(topdrive=TopDriveParams.for_string(g, controller="z_torque")),
+            "deviated well": lambda: fe_stepper(contact=well.contact(g))}
+
+
+@pytest.mark.parametrize("case", sorted(_sampled_cases()))
+def test_advance_sampled_equals_one_advance_call_per_sample(case):
+    """ds_stepper_advance_sampled (the recording loop of run_sampled in C) against the loop it replaces: one
+    ds_stepper_advance call of k steps per sample and a copy of the live state after it, bit for bit."""
+    make = _sampled_cases()[case]
+    n_samples, k = 81, 200   # 8 s: the bit sticks and slips
+    m = (n_samples - 1) * k
+    t = (np.arange(m) + 1) * 5e-4
+    om, wb, ld = 7.33 * np.minimum(1.0, t / 0.2), 40e3 * (1.0 + 0.3 * np.sin(7.0 * t)), np.zeros(m)
+    ref, fast = make(), make()
+    width = ref._state.size - ref.n_free
+    expect = np.empty((n_samples, width))
+    expect[0] = ref._state[ref.n_free:]
+    for i in range(1, n_samples):
+        a = (i - 1) * k
+        ref._run(k, om[a:a + k], wb[a:a + k], ld[a:a + k])
+        expect[i] = ref._state[ref.n_free:]
+    block = np.full((n_samples, width), np.nan)
+    assert K.lib.ds_stepper_advance_sampled(fast._p, n_samples, k, K.ptr(om), K.ptr(wb), K.ptr(ld), K.ptr(block),
+                                            fast._perr) == 0
+    assert np.array_equal(block, expect) and np.array_equal(fast.get_state(), ref.get_state())
+    assert case == "top drive" or len(set(expect[:, ref.n_free + K.I_MODE])) > 1   # the bit sticks and slips
+    assert np.all(np.any(np.diff(expect, axis=0) != 0.0, axis=1))   # the state moves in every sample
+
+
+def test_advance_sampled_refuses_bad_arguments_and_names_them():
+    st = fe_stepper()
+    before = st.get_state()
+    om, wb, ld, block = np.full(10, OMEGA), np.full(10, W), np.zeros(10), np.zeros((3, st._state.size))
+    for n_samples, k, name in ((0, 5, b"n_samples"), (3, 0, b"steps_per_sample")):
+        assert K.lib.ds_stepper_advance_sampled(st._p, n_samples, k, K.ptr(om), K.ptr(wb), K.ptr(ld), K.ptr(block),
+                                                st._perr) != 0
+        assert st._err.variable == name
+        assert np.array_equal(st.get_state(), before)
+    om[7] = math.inf   # in the second call: the first sample is taken, then the call names the value
+    assert K.lib.ds_stepper_advance_sampled(st._p, 3, 5, K.ptr(om), K.ptr(wb), K.ptr(ld), K.ptr(block), st._perr) != 0
+    assert st._err.variable == b"rotary_speed" and st._err.value == math.inf
+    assert st.step_count == 5
+
+
 # ------------------------------------------------------------------------------------------ equations
 
 def dense_fe(geometry, mass, alpha, beta):

@@ -180,6 +180,7 @@ _sigs = {
     "ds_stepper_reset": (None, [_vp, C.c_double]),
     "ds_stepper_check_wob": (C.c_int, [_vp, C.c_double, _E]),
     "ds_stepper_advance": (C.c_int, [_vp, C.c_long, _vp, C.c_long, _vp, C.c_long, _vp, C.c_long, _vp]),
+    "ds_stepper_advance_sampled": (C.c_int, [_vp, C.c_long, C.c_long, _vp, _vp, _vp, _vp, _vp]),
     "ds_n_nodes": (C.c_int, [_vp]),
     "ds_n_free": (C.c_int, [_vp]),
     "ds_state_data": (_vp, [_vp]),

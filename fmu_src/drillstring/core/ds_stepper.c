@@ -537,6 +537,24 @@ int ds_stepper_advance(ds_stepper *st, long n_steps, const double *omega, long n
     return DS_OK;
 }
 
+int ds_stepper_advance_sampled(ds_stepper *st, long n_samples, long k, const double *omega, const double *wob,
+                               const double *load, double *block, ds_error *e) {
+    /* exactly n_samples - 1 calls of ds_stepper_advance of k steps each (inputs offset by k per call), the live
+     * state after u copied into a row of block after each: the per-sample loop of the recording, in C */
+    if (n_samples < 1) return fail(e, "n_samples", (double)n_samples, "must be >= 1");
+    if (k < 1) return fail(e, "steps_per_sample", (double)k, "must be >= 1");
+    if (!block) return fail(e, "block", 0.0, "no output block");
+    long w = ds_state_size(st) - st->nf;
+    const double *live = st->state + st->nf;
+    memcpy(block, live, (size_t)w * sizeof(double));
+    for (long i = 1; i < n_samples; i++) {
+        long o = (i - 1) * k;
+        if (ds_stepper_advance(st, k, omega + o, k, wob + o, k, load + o, k, e)) return DS_ERR;
+        memcpy(block + i * w, live, (size_t)w * sizeof(double));
+    }
+    return DS_OK;
+}
+
 long ds_count_single_step_alternations(const int *mode, long n) {
     long c = 0;
     for (long k = 1; k + 1 < n; k++)

@@ -97,6 +97,11 @@ DS_API int  ds_stepper_advance(ds_stepper *st, long n_steps,
                                const double *omega, long n_omega,   /* rotary speed or speed set-point per step, */
                                const double *wob, long n_wob,       /* element min(k, n-1) used at step k */
                                const double *load, long n_load, ds_error *e);
+/* n_samples - 1 calls of ds_stepper_advance of k steps (omega, wob, load: (n_samples - 1) k values each, element
+ * (i - 1) k + j at step j of call i); row 0 of block and row i after call i: the live state after u ([v, scalars],
+ * ds_state_size - n_free doubles per row), exactly what reading ds_state_data after each call gives */
+DS_API int  ds_stepper_advance_sampled(ds_stepper *st, long n_samples, long k, const double *omega,
+                                       const double *wob, const double *load, double *block, ds_error *e);
 /* outputs (after the last step) */
 DS_API double ds_time(const ds_stepper *st);            /* t0 + n h */
 DS_API long   ds_step_count(const ds_stepper *st);

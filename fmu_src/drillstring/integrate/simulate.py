@@ -151,36 +151,27 @@ def run_sampled(stepper: Stepper, speed, wob, t_end: float, sample_rate: float =
                {"h": stepper.h, "sample_rate": sample_rate})
 
 
-# ds_stepper_advance(stepper, n_steps, omega, n_omega, wob, n_wob, load, n_load, error) called with ready
-# ctypes arguments: nothing is converted per call (about 0.4 us of the ~1 us a call costs through argtypes)
-_ADVANCE = C.CFUNCTYPE(C.c_int)(C.cast(K.lib.ds_stepper_advance, C.c_void_p).value)
-
-
 _BLOCKS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # stepper -> its last block (reused)
 _BLOCK_KEEP_BYTES = 64 << 20   # larger blocks (fine meshes, long runs) are not kept
 
 
 def _record_block(stepper: Stepper, k: int, n_samples: int, om, wb, ld) -> np.ndarray:
-    """The core's live [free speeds, scalars] at the start and after every ``k`` steps (one core call
-    and one copy per sample), shape (n_samples, n_free + scalars).  Up to 64 MB the array is the
-    stepper's scratch block, overwritten by its next call (a fresh one costs a page fault per 4 kB)."""
-    live = stepper._state[stepper.n_free:]      # one contiguous view of the core's state
+    """The core's live [free speeds, scalars] at the start and after every ``k`` steps, shape
+    (n_samples, n_free + scalars): one ``ds_stepper_advance_sampled`` call (the per-sample loop of core calls
+    and copies runs in C).  Up to 64 MB the array is the stepper's scratch block, overwritten by its next call
+    (a fresh one costs a page fault per 4 kB)."""
+    width = stepper._state.size - stepper.n_free
     block = _BLOCKS.get(stepper)
-    if block is None or block.shape != (n_samples, live.size):
-        block = np.empty((n_samples, live.size))
+    if block is None or block.shape != (n_samples, width):
+        block = np.empty((n_samples, width))
         _BLOCKS.pop(stepper, None)
         if block.nbytes <= _BLOCK_KEEP_BYTES:
             _BLOCKS[stepper] = block
-    block[0] = live
-    a0, b0, c0 = (a.ctypes.data for a in (om, wb, ld))
-    pa, pb, pc = C.c_void_p(a0), C.c_void_p(b0), C.c_void_p(c0)
-    p, n, perr, stride = C.c_void_p(stepper._p), C.c_long(k), stepper._perr, k * om.itemsize
-    for i in range(1, n_samples):
-        o = (i - 1) * stride
-        pa.value, pb.value, pc.value = a0 + o, b0 + o, c0 + o
-        if _ADVANCE(p, n, pa, n, pb, n, pc, n, perr):
-            K.raise_error(stepper._err)
-        block[i] = live
+    m = (n_samples - 1) * k
+    om, wb, ld = (np.ascontiguousarray(a[:m], dtype=float) if m else np.zeros(1) for a in (om, wb, ld))
+    if K.lib.ds_stepper_advance_sampled(stepper._p, n_samples, k, K.ptr(om), K.ptr(wb), K.ptr(ld), K.ptr(block),
+                                        stepper._perr):
+        K.raise_error(stepper._err)
     return block
 
 

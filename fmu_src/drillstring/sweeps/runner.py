@@ -49,7 +49,7 @@ worker died is submitted again run by run); a re-started sweep skips every run i
 Per-run columns (SI units): parameters (rotary_speed [rad/s], wob [N], xi, friction_speed,
 topdrive_mode, drive, engine, model, t_end [s], sweep_json: every swept key, form), status ("ok",
 "error", "skipped": a chained run whose predecessor failed), error, wall_s and cpu_s (wall and CPU
-time of the run on its worker [s]), simulate_s and analysis_s (CPU time of its simulation and of its
+time of the run on its worker [s]), simulate_s and analysis_s (CPU time of the worker thread in its simulation and in its
 metrics [s]), and the metrics (see ``run_metrics``).
 """
 
@@ -447,13 +447,13 @@ def execute_reference_run(spec: RunSpec) -> dict:
 
 
 def _execute(spec: RunSpec, simulate) -> dict:
-    t0, c0 = time.perf_counter(), time.process_time()
+    t0, c0, s0 = time.perf_counter(), time.process_time(), time.thread_time()
     row = parameter_row(spec)
     try:
         run = simulate(spec)
-        c1 = time.process_time()
+        s1 = time.thread_time()
         row.update(run_metrics(run, spec.case))
-        row["simulate_s"], row["analysis_s"] = c1 - c0, time.process_time() - c1
+        row["simulate_s"], row["analysis_s"] = s1 - s0, time.thread_time() - s1   # this thread's CPU
     except Exception as e:  # recorded; the sweep goes on
         return _finish(row, t0, "error", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}", c0)
     return _finish(row, t0, "ok", c0=c0)
@@ -591,16 +591,27 @@ class SweepResult:
         return all(s.run_id in ids for s in self.sweep.runs)
 
 
+# glibc settings of the LocalCluster's worker processes.  dask's default (MALLOC_TRIM_THRESHOLD_=65536, which also
+# freezes glibc's mmap threshold at 128 kB) hands every run's arrays of a few MB back to the kernel when they are
+# freed and page-faults them in again in the next run: 7-10 ms of a 50 ms run.  Arrays up to 32 MB come from the
+# heap instead, and up to 256 MB of freed heap stay with the worker.  Workers of an external scheduler
+# (``dask worker``) get the same by these variables in their environment (docs/sweeps.md).
+WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": 32 << 20, "MALLOC_TRIM_THRESHOLD_": 256 << 20}
+
+
 def start_client(scheduler: str | None = None, workers: int | None = None, processes: bool = True):
     """A dask.distributed Client: on ``scheduler`` (address) or on a new LocalCluster with
-    ``workers`` single-threaded worker processes (default: one per core)."""
+    ``workers`` single-threaded worker processes (default: one per core; glibc as ``WORKER_MALLOC``)."""
     from distributed import Client, LocalCluster
 
     if scheduler:
         return Client(scheduler), None
+    import dask
+
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
-                           silence_logs=50)
+    with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
+                               silence_logs=50)
     client = Client(cluster)
     client.wait_for_workers(n, timeout=120)
     return client, cluster
