@@ -198,6 +198,14 @@ def test_failing_chained_run_skips_its_successors_only(client2, tmp_path):
 
 
 # ------------------------------------------------------------------------------------------ workers
+def test_workers_run_with_the_glibc_settings_and_the_client_keeps_its_environment(client2):
+    import os
+
+    envs = client2.run(lambda: {k: os.environ.get(k) for k in S.WORKER_MALLOC})
+    assert len(envs) == 2 and all(e == {k: str(v) for k, v in S.WORKER_MALLOC.items()} for e in envs.values())
+    assert all(os.environ.get(k) != str(v) for k, v in S.WORKER_MALLOC.items())
+
+
 def test_one_and_two_workers_give_identical_metrics(client2, tmp_path):
     doc = tiny_doc(speeds=(2.0, 7.33, 12.0), wobs=(1e4, 4e4))
     c1, k1 = S.start_client(workers=1)

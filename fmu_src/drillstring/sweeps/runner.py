@@ -609,9 +609,14 @@ def start_client(scheduler: str | None = None, workers: int | None = None, proce
     import dask
 
     n = workers or os.cpu_count() or 1
-    with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
-                               silence_logs=50)
+    saved = dict(os.environ)   # the nannies set their pre-spawn variables in this process too: put it back after
+    try:
+        with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
+                                   silence_logs=50)
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
     client = Client(cluster)
     client.wait_for_workers(n, timeout=120)
     return client, cluster
