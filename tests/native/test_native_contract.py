@@ -1,7 +1,8 @@
 """The eight native FMUs validate with fmpy (0 problems) and expose the pythonfmu slaves' contract (DrillingSystem:
 its slave's declarations; it has no pythonfmu FMU): the same variable names, value references, causalities,
 units, descriptions, min/max and start values (inputs gain a physical range where the pythonfmu declaration has
-none); node_speed is one array variable in FMI 3.0; no output depends on an input (no feedthrough)."""
+none); node_speed and node_contact_torque (the models with a well) are array variables sized by n_nodes in FMI 3.0;
+no output depends on an input (no feedthrough)."""
 
 from __future__ import annotations
 
@@ -55,6 +56,8 @@ def test_native_contract_equals_the_pythonfmu_fmu(native_fmus, model):
         assert not any(n.startswith("node_speed") for n in two)
         sizes = {n: three[n].get("valueReference") for n in ("n_sections", "n_nodes")}
         assert three["node_speed"].find("Dimension").get("valueReference") == sizes["n_nodes"]
+        assert three["node_contact_torque"].find("Dimension").get("valueReference") == sizes["n_nodes"]
+        assert three["node_contact_torque"].get("unit") == "N.m" and "node_contact_torque" not in two
         assert three["section.length"].find("Dimension").get("valueReference") == sizes["n_sections"]
         assert three["n_sections"].tag == "UInt64" and three["n_sections"].get("causality") == "structuralParameter"
     assert not any("[" in n for n in three)

@@ -78,6 +78,11 @@ def test_five_sections_in_a_surveyed_well_equal_the_core(open_fmu, fmi):
     # the well acts: contact torque and stuck contact nodes; the hook load lies below the buoyed weight less the wob
     assert np.abs(a["contact_torque"]).max() > 1e3 and max(a["stuck_contact_nodes"]) > 10
     assert 0 < a["hook_load"][-1] < st.contact.weight.sum() - 40e3
+    if fmi == 3:   # the contact torque at every node: the core's, summing to contact_torque
+        nodes = np.asarray(f.get("node_contact_torque"), float)
+        assert f.size("node_contact_torque") == 301 and np.array_equal(nodes, st.contact_node_torques)
+        assert nodes[0] == 0.0 and nodes[-1] == 0.0 and np.count_nonzero(nodes) > 100
+        assert abs(nodes.sum() - f.get("contact_torque")) <= 1e-12 * np.abs(nodes).sum()
 
 
 @pytest.mark.parametrize("fmi", (2, 3))
@@ -136,6 +141,10 @@ def test_vertical_default_well_hook_load_is_the_buoyed_weight_less_the_wob(open_
     weight = (area[0] * 2000.0 + area[1] * 150.0) * rho * g * (1 - rho_m / rho)
     assert abs(f.get("hook_load") - (weight - 40e3)) <= 1e-12 * weight
     assert f.get("contact_torque") == 0.0 and f.get("stuck_contact_nodes") == 0
+    f3 = open_fmu("DrillString", 3).init()
+    f3.set(rotary_speed=6.0, wob=40e3)
+    f3.step(0.01)
+    assert list(f3.get("node_contact_torque")) == [0.0] * 97
 
 
 def test_fmi3_n_stations_sizes_the_survey_arrays(open_fmu):

@@ -140,15 +140,28 @@ def native_variables(model: str, fmi: int = 2, **build_options) -> dict:
 
 
 ARRAY_ELEMENT = re.compile(r"^(\w+)\[(\d+)\](?:\.(\w+))?$")   # node_speed[3], section[2].length
-ARRAY_DESCRIPTIONS = {"node_speed": "angular speed at every node from the top (rotary table, 1) to the bit"}
+ARRAY_DESCRIPTIONS = {"node_speed": "angular speed at every node from the top (rotary table, 1) to the bit",
+                      "node_contact_torque": "torque of the borehole wall's contact friction at every node from the "
+                                             "top (1) to the bit (> 0 resists forward rotation; 0 at the top, at the "
+                                             "bit and off the wall), average over the last internal step; the sum is "
+                                             "contact_torque"}
+
+
+def node_array(name: str, vr: int, unit: str) -> dict:
+    """An FMI 3.0 output array over the nodes (MAX_NODES value slots from ``vr``, sized by n_nodes)."""
+    return {"name": name, "vr": vr, "count": MAX_NODES, "type": "Real", "causality": "output",
+            "variability": "continuous", "initial": None, "description": ARRAY_DESCRIPTIONS[name],
+            "start": None, "min": None, "max": None, "unit": unit,
+            "element_names": [f"{name}[{k}]" for k in range(1, MAX_NODES + 1)],
+            "element_starts": [0.0] * MAX_NODES, "element_descriptions": [""] * MAX_NODES}
 
 
 def fmi3_structure(variables: list) -> list:
     """FMI 3.0 DrillString (and DrillingSystem): the structural parameters n_sections, n_nodes and n_stations
     (parameter schema, STRUCTURAL) after the FMI 2.0 variables, the section arrays sized by n_sections, node_speed
-    (MAX_NODES value slots) sized by n_nodes and the survey arrays (SURVEY_STATIONS slots, SURVEY_ARRAYS) sized by
-    n_stations in place of the survey text well.survey (ARRAY_DIMENSIONS); the value table keeps every array at its
-    maximum size, get/set use the current one."""
+    (MAX_NODES value slots) sized by n_nodes, the survey arrays (SURVEY_STATIONS slots, SURVEY_ARRAYS) sized by
+    n_stations in place of the survey text well.survey, then node_contact_torque sized by n_nodes
+    (ARRAY_DIMENSIONS); the value table keeps every array at its maximum size, get/set use the current one."""
     from ..model.parameters import ARRAY_DIMENSIONS, STRUCTURAL, SURVEY_ARRAYS, SURVEY_STATIONS
 
     vr = max(v["vr"] + v["count"] for v in variables)
@@ -158,11 +171,7 @@ def fmi3_structure(variables: list) -> list:
                     "variability": "fixed", "initial": None, "description": p.description, "start": p.default,
                     "min": p.fmu_range[0], "max": p.fmu_range[1], "unit": None})
         vr += 1
-    out.append({"name": "node_speed", "vr": vr, "count": MAX_NODES, "type": "Real", "causality": "output",
-                "variability": "continuous", "initial": None, "description": ARRAY_DESCRIPTIONS["node_speed"],
-                "start": None, "min": None, "max": None, "unit": "rad/s",
-                "element_names": [f"node_speed[{k}]" for k in range(1, MAX_NODES + 1)],
-                "element_starts": [0.0] * MAX_NODES, "element_descriptions": [""] * MAX_NODES})
+    out.append(node_array("node_speed", vr, "rad/s"))
     vr += MAX_NODES
     for p in SURVEY_ARRAYS:
         out.append({"name": p.fmu, "vr": vr, "count": SURVEY_STATIONS, "type": "Real", "causality": "parameter",
@@ -171,6 +180,8 @@ def fmi3_structure(variables: list) -> list:
                     "element_names": [f"{p.fmu}[{k}]" for k in range(1, SURVEY_STATIONS + 1)],
                     "element_starts": [p.default] * SURVEY_STATIONS, "element_descriptions": [""] * SURVEY_STATIONS})
         vr += SURVEY_STATIONS
+    if any(v["name"] == "contact_torque" for v in variables):   # the models with a well
+        out.append(node_array("node_contact_torque", vr, "N.m"))   # last: the other value references stay
     for v in out:
         dim = ARRAY_DIMENSIONS.get(v["name"].split(".")[0])
         if dim and "element_names" in v:

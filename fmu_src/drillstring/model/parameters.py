@@ -443,7 +443,7 @@ INPUTS: tuple = (
 )
 
 # FMI 3.0 DrillString: the structural parameters (causality structuralParameter, variability fixed, UInt64) that
-# size its arrays: section.<field> has n_sections entries, node_speed n_nodes.  FMI 3.0 gives a dimension as one
+# size its arrays: section.<field> has n_sections entries, node_speed and node_contact_torque n_nodes.  FMI 3.0 gives a dimension as one
 # variable's value, not a sum, so n_nodes is its own parameter, checked at exitInitializationMode against
 # 1 + the sum of section.elements (the refusal names both values).
 STRUCTURAL: tuple = (
@@ -456,7 +456,8 @@ STRUCTURAL: tuple = (
        f"{SURVEY_STATIONS}; 0: no survey, the well is the profile well.kickoff_depth ...)", lower=0,
        upper=SURVEY_STATIONS, fmu="n_stations", models=("DrillString",), fmu_range=(0, SURVEY_STATIONS)),
 )
-ARRAY_DIMENSIONS = {"section": "n_sections", "node_speed": "n_nodes", "survey": "n_stations"}   # FMI 3.0 array (prefix) -> its size
+ARRAY_DIMENSIONS = {"section": "n_sections", "node_speed": "n_nodes", "survey": "n_stations",
+                    "node_contact_torque": "n_nodes"}   # FMI 3.0 array (prefix) -> its size
 
 BY_NAME = {p.name: p for p in SCHEMA + INPUTS + STRUCTURAL + SURVEY_ARRAYS}
 

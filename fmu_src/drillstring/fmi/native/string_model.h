@@ -61,6 +61,9 @@ void model_outputs(const ds_model *m, double *val)
 #ifdef VR_node_speed
     ds_node_speeds(m->st, &val[VR_node_speed]);
 #endif
+#ifdef VR_node_contact_torque
+    ds_contact_node_torques(m->st, &val[VR_node_contact_torque]);
+#endif
 }
 
 #endif
