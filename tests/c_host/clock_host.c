@@ -16,54 +16,10 @@
 #define _POSIX_C_SOURCE 200809L
 #endif
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#endif
+#include "host_common.h"
 
 static void *lib;
-static void *sym(const char *name)
-{
-#ifdef _WIN32
-    void *p = (void *)GetProcAddress((HMODULE)lib, name);
-#else
-    void *p = dlsym(lib, name);
-#endif
-    if (!p) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(3);
-    }
-    return p;
-}
-
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void *stepFinished;
-    void *componentEnvironment;
-} cb2_t;
-
-static void logger2(void *env, const char *name, int status, const char *category, const char *fmt, ...)
-{
-    (void)env;
-    (void)name;
-    (void)fmt;
-    /* the native FMUs pass the text as the format with every '%' doubled: print it as data */
-    fprintf(stderr, "status=%d %s: %s\n", status, category ? category : "", fmt ? fmt : "");
-}
-
-static void logger3(void *env, int status, const char *category, const char *message)
-{
-    (void)env;
-    fprintf(stderr, "status=%d %s: %s\n", status, category ? category : "", message ? message : "");
-}
+static void *sym(const char *name) { return host_need(lib, name); }
 
 static int fmi;
 static void *c;
@@ -103,7 +59,7 @@ static void *instantiate(const char *token, double start)
 {
     void *inst;
     if (fmi == 2) {
-        static cb2_t cb = {logger2, calloc, free, NULL, NULL};
+        static cb2_t cb = {host_log2, calloc, free, NULL, NULL};
         void *(*f)(const char *, int, const char *, const char *, const cb2_t *, int, int) =
             (void *(*)(const char *, int, const char *, const char *, const cb2_t *, int, int))sym("fmi2Instantiate");
         int (*setup)(void *, int, double, double, int, double) =
@@ -120,7 +76,7 @@ static void *instantiate(const char *token, double start)
         int (*enter)(void *, int, double, double, int, double) =
             (int (*)(void *, int, double, double, int, double))sym("fmi3EnterInitializationMode");
         int (*exit_)(void *) = (int (*)(void *))sym("fmi3ExitInitializationMode");
-        inst = f("clock", token, "", 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL);
+        inst = f("clock", token, "", 0, 0, 0, 0, NULL, 0, NULL, host_log3, NULL);
         if (!inst || enter(inst, 0, 0.0, start, 0, 0.0) || exit_(inst)) return NULL;
     }
     return inst;
@@ -144,11 +100,7 @@ int main(int argc, char **argv)
     steps = strtol(argv[7], NULL, 10);
     start = strtod(argv[8], NULL);
     h = strtod(argv[9], NULL);
-#ifdef _WIN32
-    lib = (void *)LoadLibraryA(argv[2]);
-#else
-    lib = dlopen(argv[2], RTLD_NOW | RTLD_LOCAL);
-#endif
+    lib = host_open(argv[2]);
     if (!lib) {
         fprintf(stderr, "cannot load %s\n", argv[2]);
         return 3;

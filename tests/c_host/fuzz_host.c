@@ -27,30 +27,14 @@
 #ifndef _WIN32
 #define _POSIX_C_SOURCE 200809L
 #endif
-#include <stdarg.h>
 #include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#endif
+#include "host_common.h"
 
 #define MAXLIB 1024   /* a campaign unzips every FMU per batch: one library per unzip folder */
 #define MAXINST 65536   /* slots are not reused: a campaign instantiates thousands per host process */
 #define MAXV 4096
 
 typedef int (*fn0)(void *);
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void *stepFinished;
-    void *componentEnvironment;
-} cb2_t;
 
 static void *libs[MAXLIB];
 static int nlibs;
@@ -60,14 +44,7 @@ static struct {
 } insts[MAXINST];
 static int ninsts;
 
-static void *sym(void *lib, const char *name)
-{
-#ifdef _WIN32
-    return (void *)GetProcAddress((HMODULE)lib, name);
-#else
-    return dlsym(lib, name);
-#endif
-}
+static void *sym(void *lib, const char *name) { return host_sym(lib, name); }
 
 static void print_log(int status, const char *category, const char *msg)
 {
@@ -274,11 +251,7 @@ static void command(char *line)
     if (!cmd[0]) return;
     if (!strcmp(cmd, "load")) {
         const char *path = next(&save);
-#ifdef _WIN32
-        void *l = (void *)LoadLibraryA(path);
-#else
-        void *l = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-#endif
+        void *l = host_open(path);
         if (l && nlibs < MAXLIB) {
             libs[nlibs] = l;
             printf("ok %d\n", nlibs++);

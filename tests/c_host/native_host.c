@@ -18,76 +18,16 @@
 #ifndef _WIN32
 #define _POSIX_C_SOURCE 200809L
 #endif
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#include <time.h>
-#endif
+#include "host_common.h"
 
 #define MAXV 64
 #define MAXA 256   /* values of one r: / i: list */
 
-static double now(void)
-{
-#ifdef _WIN32
-    LARGE_INTEGER f, c;
-    QueryPerformanceFrequency(&f);
-    QueryPerformanceCounter(&c);
-    return (double)c.QuadPart / (double)f.QuadPart;
-#else
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-#endif
-}
-
 static void *lib;
-static void *sym(const char *name)
-{
-#ifdef _WIN32
-    void *p = (void *)GetProcAddress((HMODULE)lib, name);
-#else
-    void *p = dlsym(lib, name);
-#endif
-    if (!p) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(3);
-    }
-    return p;
-}
+static void *sym(const char *name) { return host_need(lib, name); }
 
 /* ---- FMI types used here (ABI of the FMI 2.0 / 3.0 headers, without including them) */
 typedef void *inst_t;
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void *stepFinished;
-    void *componentEnvironment;
-} cb2_t;
-
-static void logger2(void *env, const char *name, int status, const char *category, const char *fmt, ...)
-{
-    va_list ap;
-    (void)env;
-    fprintf(stderr, "[%s] status=%d %s: ", name ? name : "?", status, category ? category : "");
-    va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    fputc('\n', stderr);
-}
-
-static void logger3(void *env, int status, const char *category, const char *message)
-{
-    (void)env;
-    fprintf(stderr, "status=%d %s: %s\n", status, category ? category : "", message ? message : "");
-}
 
 static void print_maps(void)
 {
@@ -194,18 +134,14 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-#ifdef _WIN32
-    lib = (void *)LoadLibraryA(argv[2]);
-#else
-    lib = dlopen(argv[2], RTLD_NOW | RTLD_LOCAL);
-#endif
+    lib = host_open(argv[2]);
     if (!lib) {
         fprintf(stderr, "cannot load %s\n", argv[2]);
         return 3;
     }
     nsteps = (long)(stop / step + 0.5);
     if (fmi == 2) {
-        static cb2_t cb = {logger2, calloc, free, NULL, NULL};
+        static cb2_t cb = {host_log2, calloc, free, NULL, NULL};
         inst_t (*inst)(const char *, int, const char *, const char *, const cb2_t *, int, int) = sym("fmi2Instantiate");
         int (*setup)(inst_t, int, double, double, int, double) = sym("fmi2SetupExperiment");
         int (*enter)(inst_t) = sym("fmi2EnterInitializationMode");
@@ -219,7 +155,7 @@ int main(int argc, char **argv)
         int (*doStep)(inst_t, double, double, int) = sym("fmi2DoStep");
         int (*term)(inst_t) = sym("fmi2Terminate");
         void (*freeI)(inst_t) = sym("fmi2FreeInstance");
-        t0 = now();
+        t0 = host_now();
         c = inst("host", 1, argv[3], "file:///", &cb, 0, 0);
         if (!c) return 4;
         CHECK(setup(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
@@ -242,7 +178,7 @@ int main(int argc, char **argv)
                 CHECK(setR(c, &ramp_vr[i], 1, &u), "fmi2SetReal");
             }
             CHECK(doStep(c, k * step, step, 1), "fmi2DoStep");
-            if (k == 0) t1 = now();
+            if (k == 0) t1 = host_now();
             if (series) printf("%.17g", (k + 1) * step);
             for (i = 0; i < nout; i++) {
                 unsigned j;
@@ -254,7 +190,7 @@ int main(int argc, char **argv)
             }
             if (series) printf("\n");
         }
-        t2 = now();
+        t2 = host_now();
         for (i = 0; i < nout; i++) {
             unsigned j;
             for (j = 0; j < out_n[i]; j++) {
@@ -284,8 +220,8 @@ int main(int argc, char **argv)
         int (*doStep)(inst_t, double, double, int, int *, int *, int *, double *) = sym("fmi3DoStep");
         int (*term)(inst_t) = sym("fmi3Terminate");
         void (*freeI)(inst_t) = sym("fmi3FreeInstance");
-        t0 = now();
-        c = inst("host", argv[3], "", 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL);
+        t0 = host_now();
+        c = inst("host", argv[3], "", 0, 0, 0, 0, NULL, 0, NULL, host_log3, NULL);
         if (!c) return 4;
         if (nu) {   /* the structural parameters, in Configuration Mode */
             int (*enterC)(inst_t) = sym("fmi3EnterConfigurationMode");
@@ -314,7 +250,7 @@ int main(int argc, char **argv)
                 CHECK(setR(c, &ramp_vr[i], 1, &u, 1), "fmi3SetFloat64");
             }
             CHECK(doStep(c, k * step, step, 1, &ev, &ts, &er, &last), "fmi3DoStep");
-            if (k == 0) t1 = now();
+            if (k == 0) t1 = host_now();
             if (series) printf("%.17g", (k + 1) * step);
             for (i = 0; i < nout; i++) {
                 unsigned j;
@@ -324,7 +260,7 @@ int main(int argc, char **argv)
             }
             if (series) printf("\n");
         }
-        t2 = now();
+        t2 = host_now();
         for (i = 0; i < nout; i++) {
             unsigned j;
             CHECK(getR(c, &out_vr[i], 1, vals, out_n[i]), "fmi3GetFloat64");
@@ -339,7 +275,7 @@ int main(int argc, char **argv)
         CHECK(term(c), "fmi3Terminate");
         freeI(c);
     }
-    if (nsteps < 1) t1 = now();
+    if (nsteps < 1) t1 = host_now();
     printf("timing instantiate_to_first_step_s=%.9f run_s=%.9f steps=%ld\n", t1 - t0, t2 - t0, nsteps);
     return 0;
 }

@@ -16,15 +16,7 @@
 #ifndef _WIN32
 #define _POSIX_C_SOURCE 200809L
 #endif
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#endif
+#include "host_common.h"
 
 typedef int (*state_fn)(void *, void *);
 typedef int (*pstate_fn)(void *, void **);
@@ -42,41 +34,9 @@ typedef struct {
     int (*step3)(void *, double, double, int, int *, int *, int *, double *);
 } api;
 
-static void *sym(void *lib, const char *name)
-{
-#ifdef _WIN32
-    void *p = (void *)GetProcAddress((HMODULE)lib, name);
-#else
-    void *p = dlsym(lib, name);
-#endif
-    if (!p) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(3);
-    }
-    return p;
-}
+static void *sym(void *lib, const char *name) { return host_need(lib, name); }
 
-static void logger3(void *env, int status, const char *category, const char *message)
-{
-    (void)env;
-    fprintf(stderr, "status=%d %s: %s\n", status, category ? category : "", message ? message : "");
-}
-
-static void logger2(void *env, const char *name, int status, const char *category, const char *fmt, ...)
-{
-    (void)env;
-    (void)name;
-    fprintf(stderr, "status=%d %s: %s\n", status, category ? category : "", fmt ? fmt : "");
-}
-
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void *stepFinished;
-    void *componentEnvironment;
-} cb2_t;
-static cb2_t cb2 = {logger2, calloc, free, NULL, NULL};
+static cb2_t cb2 = {host_log2, calloc, free, NULL, NULL};
 
 static api load(int fmi, const char *path)
 {
@@ -85,11 +45,7 @@ static api load(int fmi, const char *path)
     char name[64];
     memset(&a, 0, sizeof a);
     a.fmi = fmi;
-#ifdef _WIN32
-    a.lib = (void *)LoadLibraryA(path);
-#else
-    a.lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-#endif
+    a.lib = host_open(path);
     if (!a.lib) {
         fprintf(stderr, "cannot load %s\n", path);
         exit(3);
@@ -129,7 +85,7 @@ static void *start(const api *a, const char *token)
         int (*enter)(void *, int, double, double, int, double) =
             (int (*)(void *, int, double, double, int, double))sym(a->lib, "fmi3EnterInitializationMode");
         int (*exit_)(void *) = (int (*)(void *))sym(a->lib, "fmi3ExitInitializationMode");
-        c = inst("states", token, "", 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL);
+        c = inst("states", token, "", 0, 0, 0, 0, NULL, 0, NULL, host_log3, NULL);
         if (!c || enter(c, 0, 0.0, 0.0, 0, 0.0) || exit_(c)) exit(4);
     }
     return c;
