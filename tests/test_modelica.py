@@ -23,7 +23,11 @@ the Python core.
 * a J-well with a casing shoe part-way down (both friction pairs) through FMUs.DrillString against the
   core's stepper with the same Well: per-element friction, inclinations, node torque bounds, hook load
   (1e-12), virtual sensors (2 %), and a 110 s stick-slip run (slow, 2 %); an S profile's inclinations;
-* FMUs.DrillString's section slots, well.* parameters and sensor depths against the parameter schema.
+* point inertias: FEString's nodal inertias and damping diagonal against the core's chain (1e-12), its asserts on
+  impossible values, and FMUs.DrillString's point-inertia slots in a 15 s stick-slip run against the core's stepper
+  (2 %, and the run without the point inertia differs by more);
+* FMUs.DrillString's section slots, point-inertia slots, well.* parameters and sensor depths against the parameter
+  schema.
   ``modelica_contact_run(ContactCase(...))`` is the Modelica side of a core-vs-Modelica comparison.
 
 rumoca's Python API has no time-varying ``inputs=`` yet, so models with top-level inputs are driven
@@ -254,13 +258,19 @@ def test_fmu_wrapper_interface(name):
 
 def test_fe_fmu_wrapper_parameters_match_schema():
     """FMUs.DrillString has the DrillString FMU's section slots (section[k].<field>, k <= n_sections),
-    sensor depths and well.* parameters under the schema's names, with the schema's units and defaults."""
-    from drillstring.model.parameters import SCHEMA, SENSORS
+    sensor depths, point-inertia slots and well.* parameters under the schema's names, with the schema's units
+    and defaults; the point-inertia slots also with the schema's descriptions (the slot's number left out)."""
+    from drillstring.model.parameters import POINT_INERTIAS, SCHEMA, SENSORS
 
-    names = [p for p in SCHEMA if p.name.startswith(("well.", "section[1].", "section[2].", "sensor["))
+    names = [p for p in SCHEMA if p.name.startswith(("well.", "section[1].", "section[2].", "sensor[", "point_inertia["))
              and p.name != "well.survey"]   # the survey text: the Modelica wrapper takes the profile only
-    assert len(names) == 13 + 2 * 7 + SENSORS
+    assert len(names) == 13 + 2 * 7 + SENSORS + 2 * POINT_INERTIAS
     flat = compiled("DrillStringDynamics.FMUs.DrillString").to_dict("flat")["variables"]
+    for p in names:
+        if p.name.startswith("point_inertia["):
+            k = p.name[len("point_inertia["):p.name.index("]")]
+            text = p.description.replace(f"point inertia {k}", "the point inertia")
+            assert flat[p.name]["description"] == text[0].upper() + text[1:], (p.name, flat[p.name]["description"])
     lines = [f"  Real v{i}(unit=\"{p.unit}\") = fmu.{p.name} \"{p.name}\";" for i, p in enumerate(names)]
     body = ("  DrillStringDynamics.FMUs.DrillString fmu(section(elements={2, 1}), n_nodes=4);\n" + "\n".join(lines)
             + "\nequation\n  fmu.rotary_speed = 0;\n  fmu.wob = 0;")
@@ -816,6 +826,118 @@ def test_fe_string_element_count_must_match_sections():
         simulate(harness(body.format(n=2), name="Short"), 0.02, dt=0.01)
     with pytest.raises(rumoca.RumocaError, match="out of bounds"):
         harness(body.format(n=4), name="Long")
+
+
+# ----------------------------------------------------------------------------- point inertias
+# two point inertias on the paper's string (16 + 8 elements): one on node 16 (the pipe-collar joint at 2000 m), one
+# between nodes 21 and 22 (2100 m); (depth [m], inertia [kg.m2]), top first
+POINTS = ((2000.0, 100.0), (2100.0, 400.0))
+# the run: a heavy point inertia 10 m above the bit (in the FMU's slot 2, slots 1, 3 and 4 unused)
+HEAVY_POINT = ((2140.0, 400.0),)
+POINT_RUN_T_END = 15.0   # [s] the top ramped to 7.33 rad/s over 2 s: the first slip, stick and break-away
+
+
+def point_chain(points, n_pipe: int = 16, n_collar: int = 8):
+    """The core's chain of the paper's string (lumped mass, xi = 0.03) with ``points`` (ds_chain_add_point_inertias)."""
+    from drillstring.model.damping import Rayleigh
+    from drillstring.model.fe import fe_system
+    from drillstring.model.geometry import PointInertia, paper_string
+
+    g = paper_string(n_pipe, n_collar)
+    system = fe_system(g, Rayleigh.from_ratio(0.03), mass="lumped")
+    return system.with_point_inertias([PointInertia(d, j) for d, j in points], g.length) if points else system
+
+
+def point_string_matrices(points):
+    """FEString's nodal inertias and damping diagonal (alpha J_i + beta (k_(i) + k_(i+1))) with ``points``."""
+    n, arr = 24, lambda v: "{" + ", ".join(repr(float(x)) for x in v) + "}"  # noqa: E731
+    body = (f"  DrillStringDynamics.DrillStrings.FEString string(nElements={{16, 8}}, N={n}, nPoints={len(points)},\n"
+            f"    pointDepth={arr(d for d, _ in points)}, pointInertia={arr(j for _, j in points)});\n"
+            "  DrillStringDynamics.Components.Fixed clamp;\n"
+            f"  DrillStringDynamics.Units.Inertia J[{n + 1}] = string.J_node \"nodal inertias\";\n"
+            "  DrillStringDynamics.Units.RotationalDampingConstant dTop = string.topDrag.d \"node 0 drag\";\n"
+            f"  DrillStringDynamics.Units.RotationalDampingConstant dNode[{n}] = string.drag.d \"node drags\";\n"
+            f"  DrillStringDynamics.Units.RotationalDampingConstant dElement[{n}] = string.element.d \"element dampers\";\n"
+            "equation\n  connect(clamp.flange, string.flange_top);")
+    r = simulate(harness(body, name="Points"), 0.02, dt=0.01)
+    get = lambda name, m: np.array([final(r, f"{name}[{i}]") for i in range(1, m + 1)])  # noqa: E731
+    d_el = get("dElement", n)
+    c_diag = np.array([final(r, "dTop"), *get("dNode", n)]) + np.r_[d_el, 0.0] + np.r_[0.0, d_el]
+    return get("J", n + 1), c_diag
+
+
+def test_fe_string_point_inertias_match_core_chain():
+    """FEString's nodal inertias and damping diagonal with a point inertia on a node and one between nodes are the
+    core's chain (ds_chain_add_point_inertias: weights 1 - w, w on the element's nodes, alpha J on the damping) to
+    1e-12; the one on node 16 goes there whole, the other splits 2/3 : 1/3 (5.33 of the 18.75 m collar elements)."""
+    J, c_diag = point_string_matrices(POINTS)
+    core = point_chain(POINTS)
+    assert np.allclose(J, core.m_diag, rtol=1e-12, atol=0) and np.allclose(c_diag, core.c_diag, rtol=1e-12, atol=0)
+    added = J - point_chain(()).m_diag
+    w = (2100.0 - 2000.0 - 5 * 150.0 / 8) / (150.0 / 8)
+    assert added[16] == pytest.approx(100.0, rel=1e-12) and np.count_nonzero(np.abs(added) > 1e-9) == 3
+    assert added[21] == pytest.approx((1 - w) * 400.0, rel=1e-12) and added[22] == pytest.approx(w * 400.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("depth,inertia,message", [
+    (100.0, -1.0, r"pointInertia\[1\] = -1 must be >= 0"),
+    (2150.5, 10.0, r"pointDepth\[1\] = 2150.5 must lie on the string: 0 <= depth <= 2150 m"),
+    (-1.0, 10.0, r"pointDepth\[1\] = -1 must lie on the string")], ids=["negative-inertia", "below-bit", "above-top"])
+def test_fe_string_refuses_impossible_point_inertia(depth, inertia, message):
+    body = (f"  DrillStringDynamics.DrillStrings.FEString s(nElements={{2, 1}}, N=3, nPoints=1, pointDepth={{{depth!r}}}, "
+            f"pointInertia={{{inertia!r}}});\n  DrillStringDynamics.Components.Fixed f;\nequation\n"
+            "  connect(f.flange, s.flange_top);")
+    with pytest.raises(rumoca.SimulationError, match=message):
+        simulate(harness(body, name="BadPoint"), 0.02, dt=0.01)
+
+
+def point_inertia_core_run(points, t_end: float = POINT_RUN_T_END):
+    """The core's stepper on the chain with ``points``: top ramped to 7.33 rad/s over 2 s, 40 kN, slip-rate friction."""
+    from drillstring.integrate.simulate import run_profile
+    from drillstring.integrate.stepper import Stepper
+    from drillstring.model.friction import BitRockFriction
+    from drillstring.model.profiles import Ramp, constant
+
+    return run_profile(Stepper(point_chain(points), BitRockFriction(friction_speed="slip_rate")), Ramp(7.33, 2.0),
+                       constant(40000.0), t_end)
+
+
+def point_inertia_model_run(points, t_end: float = POINT_RUN_T_END):
+    """FMUs.DrillString (16 + 8) with ``points`` in its point-inertia slots 2.. (slot 1 unused), the core run's case."""
+    slots = [(0.0, 0.0), *points, *[(0.0, 0.0)] * (3 - len(points))]
+    arr = lambda v: "{" + ", ".join(repr(float(x)) for x in v) + "}"  # noqa: E731
+    body = ("  DrillStringDynamics.FMUs.DrillString fmu(section(elements={16, 8}), n_nodes=25, friction_speed=1,\n"
+            f"    point_inertia(depth={arr(d for d, _ in slots)}, inertia={arr(j for _, j in slots)}));\n"
+            "equation\n  fmu.rotary_speed = 7.33*min(time/2, 1);\n  fmu.wob = 40000;")
+    return simulate(harness(body, name="PointRun"), t_end)
+
+
+POINT_RUN_SERIES = ("bit_speed", "surface_torque")   # the compared series (their scales: see run_differences)
+
+
+def model_series(r, t_end: float = POINT_RUN_T_END) -> dict:
+    """The compared series of an FMUs.DrillString result on the 80 Hz grid of the core's run."""
+    return {k: uniform(r, f"fmu.{k}", t_end)[1] for k in POINT_RUN_SERIES}
+
+
+def run_differences(series: dict, run) -> dict:
+    """Largest difference of each compared series from the core ``run``'s over its scale: the set-point 7.33 rad/s
+    for the bit speed, the run's largest value for the surface torque."""
+    scale = {"bit_speed": 7.33, "surface_torque": float(np.max(np.abs(run.data["surface_torque"])))}
+    return {k: float(np.max(np.abs(series[k] - run.data[k]))) / scale[k] for k in POINT_RUN_SERIES}
+
+
+def test_point_inertia_run_matches_core():
+    """FMUs.DrillString with a heavy point inertia 10 m above the bit (400 kg.m2, in slot 2) against the core's
+    stepper with the same point inertia: bit speed within 2 % of the set-point and surface torque within 2 % of its
+    largest value over 15 s (first slip, stick and break-away); the core's run without it differs by more."""
+    run = point_inertia_core_run(HEAVY_POINT)
+    r = point_inertia_model_run(HEAVY_POINT)
+    for key, diff in run_differences(model_series(r), run).items():
+        assert diff <= RTOL, (key, diff)
+    without = run_differences(point_inertia_core_run(()).data, run)
+    assert min(without.values()) > RTOL, without
+    assert np.any(run.data["bit_mode"] == 0) and np.any(uniform(r, "fmu.bit_mode", POINT_RUN_T_END, hold=True)[1] == 0)
 
 
 # ----------------------------------------------------------------------------- wall contact

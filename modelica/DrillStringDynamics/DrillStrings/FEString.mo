@@ -25,6 +25,9 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
   parameter Real mu_kCased(unit="1", min=0) = 0.2 "Kinetic wall friction coefficient in the cased hole, <= mu_sCased [1] (used with enableContact)";
   parameter Real mu_sOpen(unit="1", min=0) = 0.35 "Static wall friction coefficient in the open hole [1] (used with enableContact)";
   parameter Real mu_kOpen(unit="1", min=0) = 0.3 "Kinetic wall friction coefficient in the open hole, <= mu_sOpen [1] (used with enableContact)";
+  parameter Integer nPoints(min=0) = 0 "Number of point inertias (a motor, a stabiliser, a jar, a lab rig's disk)";
+  parameter Units.Length pointDepth[nPoints] = zeros(nPoints) "Measured depth of each point inertia from the top, 0 <= depth <= the string's length";
+  parameter Units.Inertia pointInertia[nPoints] = zeros(nPoints) "Polar mass moment of inertia of each point inertia, >= 0 (0: the entry is unused, as an empty slot of the FMU)";
   final parameter Integer nContact = if enableContact then N - 1 else 0 "Number of contact nodes (1..N-1, or none)";
   final parameter Integer lastElement[nSections] = {sum({(if i <= s then nElements[i] else 0) for i in 1:nSections}) for s in 1:nSections} "Index of the last element of each section";
   final parameter Integer sec[N] = {1 + sum({(if e > lastElement[s] then 1 else 0) for s in 1:nSections}) for e in 1:N} "Section of each element, top to bit";
@@ -32,12 +35,16 @@ model FEString "Finite-element drill string: sections of 2-node torsional elemen
   final parameter Units.Length L_e[N] = {L[sec[e]]/nElements[sec[e]] for e in 1:N} "Element lengths, top to bit";
   final parameter Units.RotationalSpringConstant k_e[N] = {G[sec[e]]*I_s[sec[e]]/L_e[e] for e in 1:N} "Element stiffnesses G I_p / L_e";
   final parameter Units.Inertia J_e[N] = {rho[sec[e]]*I_s[sec[e]]*L_e[e] for e in 1:N} "Element inertias rho I_p L_e";
-  final parameter Units.Inertia J_node[N + 1] = {((if i > 1 then J_e[max(i - 1, 1)] else 0) + (if i <= N then J_e[min(i, N)] else 0))/2 for i in 1:N + 1} "Lumped nodal inertias, top (node 0) to bit (node N)";
+  final parameter Units.Inertia J_string[N + 1] = {((if i > 1 then J_e[max(i - 1, 1)] else 0) + (if i <= N then J_e[min(i, N)] else 0))/2 for i in 1:N + 1} "Lumped nodal inertias of the string's elements, top (node 0) to bit (node N)";
   final parameter Units.Force W_e[N] = {rho[sec[e]]*Constants.g_n*Constants.pi/4*(D[sec[e]]^2 - d[sec[e]]^2)*L_e[e]*(1 - rho_mud/rho[sec[e]]) for e in 1:N} "Buoyed weight of each element";
   final parameter Units.Force Fn_e[N] = Functions.softStringNormalForces(W_e, inc, azi, wob) "Soft-string normal force of each element";
   final parameter Units.Length mdTop[nSections] = {sum({(if i < s then L[i] else 0) for i in 1:nSections}) for s in 1:nSections} "Measured depth of the top of each section";
   final parameter Units.Length md_node[N + 1] = {if i == 0 then 0 else mdTop[sec[max(i, 1)]] + (i - lastElement[sec[max(i, 1)]] + nElements[sec[max(i, 1)]])*L_e[max(i, 1)] for i in 0:N} "Measured depth of the nodes 0..N from the top";
   final parameter Units.Length mdMid_e[N] = {mdTop[sec[e]] + (e - lastElement[sec[e]] + nElements[sec[e]] - 0.5)*L_e[e] for e in 1:N} "Measured depth of the middle of each element";
+  final parameter Integer ePoint[nPoints] = {min(N, max({if md_node[i] <= pointDepth[k] then i else 1 for i in 1:N + 1})) for k in 1:nPoints} "Element holding each point inertia (the one below a node it lies on; the last one at the bit)";
+  final parameter Real wPoint[nPoints](each unit="1") = {(pointDepth[k] - md_node[ePoint[k]])/(md_node[ePoint[k] + 1] - md_node[ePoint[k]]) for k in 1:nPoints} "Position of each point inertia in its element, 0 (top node) .. 1 (bottom node) [1]";
+  final parameter Units.Inertia J_point[N + 1] = {sum({(if ePoint[k] == i then (1 - wPoint[k])*pointInertia[k] else 0) + (if ePoint[k] + 1 == i then wPoint[k]*pointInertia[k] else 0) for k in 1:nPoints}) for i in 1:N + 1} "Shares of the point inertias at the nodes 0..N: (1 - w) J to the element's top node, w J to its bottom node";
+  final parameter Units.Inertia J_node[N + 1] = {J_string[i] + J_point[i] for i in 1:N + 1} "Nodal inertias (string and point inertias), top (node 0) to bit (node N)";
   final parameter Real mu_s_e[N](each unit="1") = {if mdMid_e[e] >= shoeDepth then mu_sOpen else mu_sCased for e in 1:N} "Static wall friction coefficient of each element (open hole from the shoe down) [1]";
   final parameter Real mu_k_e[N](each unit="1") = {if mdMid_e[e] >= shoeDepth then mu_kOpen else mu_kCased for e in 1:N} "Kinetic wall friction coefficient of each element [1]";
   final parameter Units.Length r_e[N] = {D_contact[sec[e]]/2 for e in 1:N} "Contact radius of each element";
@@ -70,6 +77,11 @@ equation
   assert(N == sum(nElements), "FEString: N must equal sum(nElements)");
   assert(not enableContact or N >= 2, "FEString: wall contact needs N >= 2 (interior nodes)");
   assert(mu_kCased <= mu_sCased and mu_kOpen <= mu_sOpen, "FEString: a kinetic wall friction coefficient exceeds its static one");
+  for k in 1:nPoints loop
+    assert(pointInertia[k] >= 0, "FEString: pointInertia[" + String(k) + "] = " + String(pointInertia[k]) + " must be >= 0 (0: unused)");
+    assert(pointInertia[k] == 0 or pointDepth[k] >= 0 and pointDepth[k] <= md_node[N + 1]*(1 + 1e-12),
+      "FEString: pointDepth[" + String(k) + "] = " + String(pointDepth[k]) + " must lie on the string: 0 <= depth <= " + String(md_node[N + 1]) + " m");
+  end for;
   connect(flange_top, top.flange_a);
   connect(top.flange_a, topDrag.flange);
   connect(top.flange_b, element[1].flange_a);
@@ -121,6 +133,13 @@ and at the bit node N go to nodes 1 and N-1, so that the torque limits add up ov
 means, mu r fn = tau0_node, tauK_node): in steady rotation sum(contact.tau) = sum_e mu_k,e r_e F_n,e. <code>tau_contact</code> and <code>nStuck</code> give the
 total contact torque and the number of stuck contact nodes. Without contact (the default) the
 string is the vertical one and has no contact component.</p>
+<p><b>Point inertias</b> (<code>nPoints</code>, <code>pointDepth</code>, <code>pointInertia</code>: a motor,
+a stabiliser, a jar): the inertia J at measured depth d goes to the two nodes of the element holding d (the element
+below a node d lies on; the last element at the bit), (1 - w) J to its top node and w J to its bottom node,
+w = (d - md of the top node)/L_e (the FE shape functions: the total inertia and its centre are kept, on a node all
+of it goes there). It adds to <code>J_node</code> and so to the drag alpha J_i: the core's
+<code>ds_chain_add_point_inertias</code>. An inertia 0 leaves its entry unused (an empty slot of the FMU); a
+negative inertia or, for a used entry, a depth off the string stops with an assert.</p>
 <p><code>N</code> is a parameter of its own (checked against sum(nElements)) because some tools
 (rumoca 0.10.2) cannot size arrays from the elements of an Integer parameter array.</p>
 <p>Defaults: the paper's Table 1 string (2000 m of 5 in drill pipe, 150 m of 9 in collars) with

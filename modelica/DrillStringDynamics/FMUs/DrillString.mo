@@ -5,6 +5,7 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
     inner_diameter={0.1086, 0.0762}, contact_diameter={0, 0}, density={7850, 7850}, shear_modulus={7.96e10, 7.96e10},
     elements={64, 32}) "Sections from the top (the FMU's section slots 1 .. n_sections)";
   parameter Integer n_nodes(min=2) = 97 "Number of FE nodes, = 1 + sum(section.elements) (as the FMI 3.0 structural parameter)";
+  parameter Records.PointInertia point_inertia[4] "Point inertias (the FMU's 4 point-inertia slots; inertia 0: slot unused)";
   parameter Records.Well well "The well: hole (mud, casing shoe, wall friction) and parametric profile";
   parameter Boolean wall_contact = well.hold_inclination > 0 "true: set-valued wall contact at the interior nodes (default: when the profile leaves the vertical; a vertical well has no normal force)";
   parameter Units.Force contact_wob = 40000 "Weight on bit the soft-string normal forces are computed with (the FMU uses the wob input of each step)";
@@ -40,7 +41,7 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
   DrillStrings.FEString string(nSections=n_sections, L=section.length, D=section.outer_diameter,
     d=section.inner_diameter, rho=section.density, G=section.shear_modulus,
     D_contact={if section[s].contact_diameter > 0 then section[s].contact_diameter else section[s].outer_diameter for s in 1:n_sections},
-    nElements=section.elements, N=N,
+    nElements=section.elements, N=N, nPoints=4, pointDepth=point_inertia.depth, pointInertia=point_inertia.inertia,
     xi=xi, omega_i=omega_i, omega_j=omega_j,
     alpha=if damping_from_ratio then xi*2*omega_i*omega_j/(omega_i + omega_j) else rayleigh_alpha,
     beta=if damping_from_ratio then xi*2/(omega_i + omega_j) else rayleigh_beta,
@@ -78,7 +79,9 @@ with the variable names and units of the project's <code>DrillString.fmu</code> 
 the sections <code>section[k].length</code>, <code>.outer_diameter</code>, <code>.inner_diameter</code>,
 <code>.contact_diameter</code>, <code>.density</code>, <code>.shear_modulus</code>,
 <code>.elements</code> (<a href=\"modelica://DrillStringDynamics.Records.Section\">Records.Section</a>,
-an array of <code>n_sections</code>: the FMU's used slots), the well <code>well.mud_density</code>,
+an array of <code>n_sections</code>: the FMU's used slots), the point inertias
+<code>point_inertia[k].depth</code>, <code>.inertia</code> (k = 1..4,
+<a href=\"modelica://DrillStringDynamics.Records.PointInertia\">Records.PointInertia</a>; inertia 0: slot unused), the well <code>well.mud_density</code>,
 <code>well.shoe_depth</code>, <code>well.mu_static_cased</code>, ..., <code>well.kickoff_depth</code>,
 ... (<a href=\"modelica://DrillStringDynamics.Records.Well\">Records.Well</a>), the virtual sensors
 <code>sensor[k].depth</code> with the outputs <code>sensor[k].speed</code> and

@@ -34,9 +34,13 @@ compiler <b>rumoca 0.10.2</b> (Python API):</p>
     kinetic torque bounds and the hook load equal the core's to 1e-12; the virtual sensors agree with
     the core's within 2 %; a 110 s stick-slip run against the core's: bit-speed peak, period, stuck
     fraction and the mean surface torque, contact torque and stuck contact node count within 2 %;</li>
-<li>the FMU wrappers: variable names, units and defaults (DrillString's section slots, well
-    parameters and sensors as in the project's parameter schema), and their runs against the examples
-    and the core.</li>
+<li>point inertias: FEString's nodal inertias and damping diagonal with one on a node and one between
+    nodes equal the core's chain (ds_chain_add_point_inertias) to 1e-12; FMUs.DrillString (16 + 8) with a
+    heavy point inertia near the bit against the core's stepper with the same one over 15 s of stick-slip:
+    bit speed and surface torque within 2 % (without the point inertia the core's run differs by more);</li>
+<li>the FMU wrappers: variable names, units and defaults (DrillString's section slots, point-inertia
+    slots, well parameters and sensors as in the project's parameter schema), and their runs against the
+    examples and the core.</li>
 <li>plug compatibility: connectors defined as in the MSL connect to the flanges and signal inputs.</li>
 </ul>
 <p>OpenModelica and Dymola were not available where the library was written; the library is standard
