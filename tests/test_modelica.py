@@ -30,6 +30,10 @@ the Python core.
   schema.
   ``modelica_contact_run(ContactCase(...))`` is the Modelica side of a core-vs-Modelica comparison.
 
+The comparisons' runs and figures are helpers of this module (``fe_example``, ``core_fe_run``, ``modal_frequencies``,
+``controllers_differences``, ``shoe_well_run_figures``, ``run_differences``, ...), which
+benchmarks/modelica_compare.py also runs to write the figures the docs quote to docs/results/modelica.md.
+
 rumoca's Python API has no time-varying ``inputs=`` yet, so models with top-level inputs are driven
 by a small harness model (``Session.loads``) that binds the inputs.
 """
@@ -262,7 +266,8 @@ def test_fe_fmu_wrapper_parameters_match_schema():
     and defaults; the point-inertia slots also with the schema's descriptions (the slot's number left out)."""
     from drillstring.model.parameters import POINT_INERTIAS, SCHEMA, SENSORS
 
-    names = [p for p in SCHEMA if p.name.startswith(("well.", "section[1].", "section[2].", "sensor[", "point_inertia["))
+    slots = ("well.", "section[1].", "section[2].", "sensor[", "point_inertia[")
+    names = [p for p in SCHEMA if p.name.startswith(slots)
              and p.name != "well.survey"]   # the survey text: the Modelica wrapper takes the profile only
     assert len(names) == 13 + 2 * 7 + SENSORS + 2 * POINT_INERTIAS
     flat = compiled("DrillStringDynamics.FMUs.DrillString").to_dict("flat")["variables"]
@@ -426,34 +431,47 @@ def model_matrices(n_pipe: int, n_collar: int):
     return J, k
 
 
-@pytest.mark.parametrize("mesh", [(16, 8), pytest.param((64, 32), marks=pytest.mark.slow)], ids=["16+8", "64+32"])
-def test_natural_frequencies_match_core_modal_analysis(mesh):
+def modal_frequencies(J, k, system, n_modes: int = 10):
+    """The ``n_modes`` lowest angular frequencies of nodal inertias J and element stiffnesses k (top clamped, bit free),
+    and the core's modal analysis of ``system`` (fe_frequencies)."""
     from scipy.linalg import eigh
 
-    from drillstring.model.fe import fe_system
-    from drillstring.model.geometry import paper_string
     from drillstring.model.modal import fe_frequencies
 
-    J, k = model_matrices(*mesh)
     n = k.size
     K = np.zeros((n + 1, n + 1))
     for e in range(n):
         K[e:e + 2, e:e + 2] += k[e] * np.array([[1.0, -1.0], [-1.0, 1.0]])
-    w_model = np.sqrt(eigh(K[1:, 1:], np.diag(J[1:]), eigvals_only=True)[:10])  # top clamped
-    w_core = fe_frequencies(fe_system(paper_string(*mesh), None, mass="lumped"), 10)
-    assert np.max(np.abs(w_model / w_core - 1.0)) < 1e-9
+    w_model = np.sqrt(eigh(K[1:, 1:], np.diag(J[1:]), eigvals_only=True)[:n_modes])  # top clamped
+    return w_model, fe_frequencies(system, n_modes)
+
+
+@pytest.mark.parametrize("mesh", [(16, 8), pytest.param((64, 32), marks=pytest.mark.slow)], ids=["16+8", "64+32"])
+def test_natural_frequencies_match_core_modal_analysis(mesh):
+    from drillstring.model.fe import fe_system
+    from drillstring.model.geometry import paper_string
+
+    J, k = model_matrices(*mesh)
     system = fe_system(paper_string(*mesh), None, mass="lumped")
+    w_model, w_core = modal_frequencies(J, k, system)
+    assert np.max(np.abs(w_model / w_core - 1.0)) < 1e-9
     assert np.allclose(J, system.m_diag, rtol=1e-12) and np.allclose(k, system.k_el, rtol=1e-12)
 
 
-def test_first_mode_from_free_vibration():
+@lru_cache(maxsize=None)
+def free_vibration():
+    """Validation.FEModes (16 + 8, 40 s) and the core's first natural frequency of that mesh [Hz]."""
     from drillstring.model.fe import fe_system
     from drillstring.model.geometry import paper_string
     from drillstring.model.modal import fe_frequencies
 
     r = simulate(compiled("DrillStringDynamics.Validation.FEModes"), 40.0, dt=0.01)
+    return r, fe_frequencies(fe_system(paper_string(16, 8), None, mass="lumped"), 1)[0] / (2 * math.pi)
+
+
+def test_first_mode_from_free_vibration():
+    r, f1_core = free_vibration()
     f1 = final(r, "f1")
-    f1_core = fe_frequencies(fe_system(paper_string(16, 8), None, mass="lumped"), 1)[0] / (2 * math.pi)
     assert final(r, "crossings") >= 5
     assert rel(f1, f1_core) <= 1e-3, (f1, f1_core)
     assert final(r, "passed") == 1.0
@@ -475,14 +493,19 @@ def core_topdrive_string(n_pipe=16, n_collar=8):
     return run_profile(st, Ramp(7.33, 10.0), constant(40000.0), 110.0)
 
 
+@lru_cache(maxsize=None)
+def topdrive_string():
+    """Examples.TopDriveString (110 s) and the core's run of its case: (Modelica result, core Run)."""
+    return simulate(compiled("DrillStringDynamics.Examples.TopDriveString"), 110.0), core_topdrive_string()
+
+
 def test_topdrive_string_settles_on_setpoint():
-    r = simulate(compiled("DrillStringDynamics.Examples.TopDriveString"), 110.0)
+    r, run = topdrive_string()
     tg, w = uniform(r, "topDrive.w", 110.0)
     _, w_ref = uniform(r, "topDrive.w_ref", 110.0)
     steady = tg >= 100.0
     assert abs(np.mean(w[steady]) - 7.33) <= 1e-3 * 7.33
     assert np.max(np.abs(w[steady] - w_ref[steady])) <= 2e-3 * 7.33
-    run = core_topdrive_string()
     wc = run.data["rotary_speed"][run.time >= 100.0]
     assert abs(np.mean(w[steady]) - np.mean(wc)) <= 1e-3 * 7.33
     # no stick-slip at the end (steady sliding, as in the core)
@@ -490,28 +513,45 @@ def test_topdrive_string_settles_on_setpoint():
     assert np.all(mode[tg >= 70.0] == 1) and np.all(run.data["bit_mode"][run.time >= 70.0] == 1)
 
 
-@pytest.mark.parametrize("lag", [0.01, 0.0], ids=["lag10ms", "nolag"])
-def test_topdrive_fmu_limit_and_antiwindup_match_core(lag):
-    """TopDrive wrapper from rest to 7.33 rad/s against a 5 kN.m load: the torque command saturates
-    at the limit, the clamping anti-windup keeps the overshoot small, and the speed trace follows
-    the core's top drive."""
+def topdrive_fmu_vs_core(modifiers: str, params):
+    """FMUs.TopDrive(``modifiers``) from rest to 7.33 rad/s against a 5 kN.m load, 20 s, and the core's TopDrive
+    stepper with ``params``: quill speed, motor torque, set-point error (Modelica) and quill speed, motor torque
+    (core) on the 80 Hz grid."""
     from drillstring.integrate.stepper import Stepper
-    from drillstring.model.topdrive import TopDriveParams, topdrive_system
+    from drillstring.model.topdrive import topdrive_system
 
-    body = (f"  DrillStringDynamics.FMUs.TopDrive fmu(lag={lag});\nequation\n"
+    body = (f"  DrillStringDynamics.FMUs.TopDrive fmu({modifiers});\nequation\n"
             "  fmu.speed_setpoint = 7.33;\n  fmu.load_torque = 5000;")
     r = simulate(harness(body), 20.0, dt=0.0125)
     tg, w = uniform(r, "fmu.rotary_speed", 20.0)
     _, tm = uniform(r, "fmu.motor_torque", 20.0)
     _, err = uniform(r, "fmu.setpoint_error", 20.0)
-    params = TopDriveParams(lag=lag)
     st = Stepper(topdrive_system(params), None, topdrive=params)
     wc, tmc = [st.rotary_speed], [st.motor_torque]
     for _ in range(tg.size - 1):
         st.advance(25, speed_setpoint=7.33, load_torque=5000.0)
         wc.append(st.rotary_speed)
         tmc.append(st.motor_torque)
-    wc, tmc = np.array(wc), np.array(tmc)
+    return w, tm, err, np.array(wc), np.array(tmc)
+
+
+def topdrive_controller_fmu_vs_core(controller: str, encoder_lag: float):
+    """topdrive_fmu_vs_core with the top drive's ``controller`` and encoder filter."""
+    from drillstring.model.topdrive import CONTROLLERS, TopDriveParams
+
+    return topdrive_fmu_vs_core(f"controller={CONTROLLERS.index(controller)}, encoder_lag={encoder_lag}",
+                                TopDriveParams(controller=controller, encoder_lag=encoder_lag))
+
+
+@pytest.mark.parametrize("lag", [0.01, 0.0], ids=["lag10ms", "nolag"])
+def test_topdrive_fmu_limit_and_antiwindup_match_core(lag):
+    """TopDrive wrapper from rest to 7.33 rad/s against a 5 kN.m load: the torque command saturates
+    at the limit, the clamping anti-windup keeps the overshoot small, and the speed trace follows
+    the core's top drive."""
+    from drillstring.model.topdrive import TopDriveParams
+
+    params = TopDriveParams(lag=lag)
+    w, tm, err, wc, tmc = topdrive_fmu_vs_core(f"lag={lag}", params)
     assert np.max(tm) <= params.torque_limit * (1 + 1e-6)
     assert np.max(tm) >= params.torque_limit * (1 - 1e-3)          # the limit is reached
     assert np.max(np.abs(w - wc)) <= RTOL * 7.33
@@ -594,22 +634,7 @@ def test_topdrive_fmu_controller_matches_core(controller, encoder_lag):
     """FMUs.TopDrive from rest to 7.33 rad/s against a 5 kN.m load with the controller's gains, the band-pass on
     the load torque (z_torque) and the encoder filter: speed and motor torque against the core's TopDrive stepper
     (the FMU's model) within the stiff test's 2 % of the set-point."""
-    from drillstring.integrate.stepper import Stepper
-    from drillstring.model.topdrive import CONTROLLERS, TopDriveParams, topdrive_system
-
-    body = (f"  DrillStringDynamics.FMUs.TopDrive fmu(controller={CONTROLLERS.index(controller)}, "
-            f"encoder_lag={encoder_lag});\nequation\n  fmu.speed_setpoint = 7.33;\n  fmu.load_torque = 5000;")
-    r = simulate(harness(body), 20.0, dt=0.0125)
-    tg, w = uniform(r, "fmu.rotary_speed", 20.0)
-    _, tm = uniform(r, "fmu.motor_torque", 20.0)
-    params = TopDriveParams(controller=controller, encoder_lag=encoder_lag)
-    st = Stepper(topdrive_system(params), None, topdrive=params)
-    wc, tmc = [st.rotary_speed], [st.motor_torque]
-    for _ in range(tg.size - 1):
-        st.advance(25, speed_setpoint=7.33, load_torque=5000.0)
-        wc.append(st.rotary_speed)
-        tmc.append(st.motor_torque)
-    wc, tmc = np.array(wc), np.array(tmc)
+    w, tm, _, wc, tmc = topdrive_controller_fmu_vs_core(controller, encoder_lag)
     assert np.max(np.abs(w - wc)) <= RTOL * 7.33
     assert np.max(np.abs(tm - tmc)) <= RTOL * np.max(np.abs(tmc))
     if controller == "z_torque":   # the quill yields to the load: below the set-point while the high-pass passes it
@@ -643,19 +668,29 @@ def core_controllers_run(controller: str, n_pipe: int, n_collar: int, t_end: flo
     return f1, run
 
 
-def compare_controllers_run(r, run, t_end: float):
-    """Quill and bit speed within 2 % of the set-point, surface and motor torque within 2 % of their range,
-    the bit's mode the same at (nearly) every 80 Hz sample; returns the bit modes."""
-    for name, core_name, scale in (("topDrive.w", "rotary_speed", 7.33), ("string.w_bit", "bit_speed", 7.33),
-                                   ("string.tau_surface", "surface_torque", None),
-                                   ("topDrive.tau_m", "motor_torque", None)):
+CONTROLLERS_SERIES = (("topDrive.w", "rotary_speed", 7.33), ("string.w_bit", "bit_speed", 7.33),
+                      ("string.tau_surface", "surface_torque", None), ("topDrive.tau_m", "motor_torque", None))
+
+
+def controllers_differences(r, run, t_end: float):
+    """Largest difference of each compared series (Modelica name, core name, scale: the set-point for the speeds,
+    None: the core's largest value) from the core's, as {core name: (difference, scale)}, and the bit modes."""
+    out = {}
+    for name, core_name, scale in CONTROLLERS_SERIES:
         tg, y = uniform(r, name, t_end)
         yc = run.data[core_name]
         assert np.allclose(tg, run.time)
-        scale = scale or np.max(np.abs(yc))
-        assert np.max(np.abs(y - yc)) <= RTOL * scale, (name, np.max(np.abs(y - yc)), scale)
+        out[core_name] = (float(np.max(np.abs(y - yc))), scale or float(np.max(np.abs(yc))))
     _, mode = uniform(r, "bitRock.mode", t_end, hold=True)
-    mode = np.rint(mode).astype(int)
+    return out, np.rint(mode).astype(int)
+
+
+def compare_controllers_run(r, run, t_end: float):
+    """Quill and bit speed within 2 % of the set-point, surface and motor torque within 2 % of their range,
+    the bit's mode the same at (nearly) every 80 Hz sample; returns the bit modes."""
+    diffs, mode = controllers_differences(r, run, t_end)
+    for name, (diff, scale) in diffs.items():
+        assert diff <= RTOL * scale, (name, diff, scale)
     assert np.mean(mode != run.data["bit_mode"]) <= RTOL
     return mode
 
@@ -778,25 +813,23 @@ def fe_string_matrices(geometry):
             np.array([final(r, f"k[{i}]") for i in range(1, n + 1)]))
 
 
-def test_fe_string_sections_match_core_mesh():
-    """The 4 km well's three sections with the scenario's mesh (122 + 36 + 4 elements): FEString's
-    nodal inertias and element stiffnesses are the core's lumped-mass FE system, and so are its modes."""
-    from scipy.linalg import eigh
-
+def well_4km_matrices():
+    """FEString's nodal inertias and element stiffnesses for the 4 km well's sections with the scenario's own mesh
+    (122 + 36 + 4 elements), and the core's lumped-mass FE system of them."""
     from drillstring.model.fe import fe_system
-    from drillstring.model.modal import fe_frequencies
 
     case, geometry = make_reference.well_4km_case((122, 36, 4))
     assert geometry.sections == case.geometry.sections      # the scenario's own mesh
-    J, k = fe_string_matrices(geometry)
-    system = fe_system(geometry, None, mass="lumped")
+    return (*fe_string_matrices(geometry), fe_system(geometry, None, mass="lumped"))
+
+
+def test_fe_string_sections_match_core_mesh():
+    """The 4 km well's three sections with the scenario's mesh (122 + 36 + 4 elements): FEString's
+    nodal inertias and element stiffnesses are the core's lumped-mass FE system, and so are its modes."""
+    J, k, system = well_4km_matrices()
     assert np.allclose(J, system.m_diag, rtol=1e-12, atol=0) and np.allclose(k, system.k_el, rtol=1e-12, atol=0)
-    n = k.size
-    K = np.zeros((n + 1, n + 1))
-    for e in range(n):
-        K[e:e + 2, e:e + 2] += k[e] * np.array([[1.0, -1.0], [-1.0, 1.0]])
-    w_model = np.sqrt(eigh(K[1:, 1:], np.diag(J[1:]), eigvals_only=True)[:10])
-    assert np.max(np.abs(w_model / fe_frequencies(system, 10) - 1.0)) < 1e-9
+    w_model, w_core = modal_frequencies(J, k, system)
+    assert np.max(np.abs(w_model / w_core - 1.0)) < 1e-9
 
 
 @lru_cache(maxsize=None)
@@ -857,7 +890,7 @@ def point_string_matrices(points):
             f"  DrillStringDynamics.Units.Inertia J[{n + 1}] = string.J_node \"nodal inertias\";\n"
             "  DrillStringDynamics.Units.RotationalDampingConstant dTop = string.topDrag.d \"node 0 drag\";\n"
             f"  DrillStringDynamics.Units.RotationalDampingConstant dNode[{n}] = string.drag.d \"node drags\";\n"
-            f"  DrillStringDynamics.Units.RotationalDampingConstant dElement[{n}] = string.element.d \"element dampers\";\n"
+            f"  DrillStringDynamics.Units.RotationalDampingConstant dElement[{n}] = string.element.d \"dampers\";\n"
             "equation\n  connect(clamp.flange, string.flange_top);")
     r = simulate(harness(body, name="Points"), 0.02, dt=0.01)
     get = lambda name, m: np.array([final(r, f"{name}[{i}]") for i in range(1, m + 1)])  # noqa: E731
@@ -884,9 +917,9 @@ def test_fe_string_point_inertias_match_core_chain():
     (2150.5, 10.0, r"pointDepth\[1\] = 2150.5 must lie on the string: 0 <= depth <= 2150 m"),
     (-1.0, 10.0, r"pointDepth\[1\] = -1 must lie on the string")], ids=["negative-inertia", "below-bit", "above-top"])
 def test_fe_string_refuses_impossible_point_inertia(depth, inertia, message):
-    body = (f"  DrillStringDynamics.DrillStrings.FEString s(nElements={{2, 1}}, N=3, nPoints=1, pointDepth={{{depth!r}}}, "
-            f"pointInertia={{{inertia!r}}});\n  DrillStringDynamics.Components.Fixed f;\nequation\n"
-            "  connect(f.flange, s.flange_top);")
+    body = (f"  DrillStringDynamics.DrillStrings.FEString s(nElements={{2, 1}}, N=3, nPoints=1, "
+            f"pointDepth={{{depth!r}}}, pointInertia={{{inertia!r}}});\n"
+            "  DrillStringDynamics.Components.Fixed f;\nequation\n  connect(f.flange, s.flange_top);")
     with pytest.raises(rumoca.SimulationError, match=message):
         simulate(harness(body, name="BadPoint"), 0.02, dt=0.01)
 
@@ -1077,12 +1110,18 @@ def test_contact_nodes_stick_at_low_speed():
     assert np.all(np.abs(np.abs(tau[sliding]) - 0.3 / 0.35 * tau0[sliding]) <= 1e-9 * tau0[sliding])
 
 
+@lru_cache(maxsize=None)
+def deviated_well():
+    """Examples.DeviatedWell's 60 s run."""
+    return simulate(compiled("DrillStringDynamics.Examples.DeviatedWell"), 60.0)
+
+
 @pytest.mark.slow
 def test_deviated_well_example():
     """Examples.DeviatedWell (J-well to 60 deg, 32 + 8 elements, contact at 39 nodes): the bit sticks
     and slips and contact nodes stick with it (zero speed, torque inside the static cone); while
     every node slides the contact torque is sum(mu_k r N); the vertical top has no normal force."""
-    r = simulate(compiled("DrillStringDynamics.Examples.DeviatedWell"), 60.0)
+    r = deviated_well()
     col = lambda name: np.asarray(r[name], float)  # noqa: E731
     mode = np.array([col(f"string.contact[{i}].mode") for i in range(1, 40)])
     w = np.array([col(f"string.contact[{i}].w") for i in range(1, 40)])
@@ -1150,12 +1189,24 @@ def shoe_well_model():
     return harness(body, name="ShoeWell")
 
 
+def sensor_differences(r, st) -> dict:
+    """The 16 virtual sensors of FMUs.DrillString at the end of ``r`` against the core stepper's ds_sensor at the
+    same depths: {field: (largest difference, the core's largest magnitude)} for speed and torque."""
+    from drillstring.model.parameters import parameter
+
+    # the wrapper's default sensor depths are the FMU's (checked in test_fe_fmu_wrapper_parameters_match_schema)
+    core = np.array([st.sensor(parameter(f"sensor[{k}].depth").default) for k in range(1, 17)])
+    out = {}
+    for j, field in enumerate(("speed", "torque")):
+        mo = np.array([final(r, f"fmu.sensor[{k}].{field}") for k in range(1, 17)])
+        out[field] = (float(np.max(np.abs(mo - core[:, j]))), float(np.max(np.abs(core[:, j]))))
+    return out
+
+
 def test_shoe_well_contact_matches_core():
     """The cased/open pair per element by its mid depth, the profile's inclinations, the contact nodes'
     static and kinetic torque bounds and the hook load are the core's to 1e-12; after 3 s of the ramp the
     16 virtual sensors (speed, torque) agree with the core's ds_sensor within 2 % of their largest value."""
-    from drillstring.model.parameters import parameter
-
     st, _, contact = shoe_well_core(3.0)
     r = simulate(shoe_well_model(), 3.0, dt=0.05)
     get = lambda name, m: np.array([final(r, f"{name}[{i}]") for i in range(1, m + 1)])  # noqa: E731
@@ -1167,11 +1218,8 @@ def test_shoe_well_contact_matches_core():
     assert np.allclose(get("tau0", 23), ts[1:-1], rtol=1e-12, atol=0)
     assert np.allclose(get("tauK", 23), tk[1:-1], rtol=1e-12, atol=0)
     assert rel(final(r, "fmu.hook_load"), st.hook_load) < 1e-12
-    # the wrapper's default sensor depths are the FMU's (checked in test_fe_fmu_wrapper_parameters_match_schema)
-    core = np.array([st.sensor(parameter(f"sensor[{k}].depth").default) for k in range(1, 17)])
-    for j, field in enumerate(("speed", "torque")):
-        mo = np.array([final(r, f"fmu.sensor[{k}].{field}") for k in range(1, 17)])
-        assert np.max(np.abs(mo - core[:, j])) <= RTOL * np.max(np.abs(core[:, j])), (field, mo, core[:, j])
+    for field, (diff, scale) in sensor_differences(r, st).items():
+        assert diff <= RTOL * scale, (field, diff, scale)
 
 
 def test_s_profile_inclination_matches_core():
@@ -1194,22 +1242,32 @@ def test_s_profile_inclination_matches_core():
     assert np.allclose(inc, inc_core, rtol=0, atol=1e-12), np.max(np.abs(inc - inc_core))
 
 
+SHOE_WELL_MEANS = ("surface_torque", "contact_torque", "stuck_contact_nodes")   # means over 10-110 s
+
+
+def shoe_well_run_figures():
+    """110 s of the shoe-well case: the protocol figures (bit_metrics) of FMUs.DrillString and of the core's run, each
+    with the means of SHOE_WELL_MEANS over 10-110 s added: (Modelica figures, core figures)."""
+    _, run, _ = shoe_well_core(110.0)
+    r = simulate(shoe_well_model(), 110.0)
+    mm = metrics(r, "fmu.bit_speed", "fmu.bit_mode")
+    mc = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"])
+    steady = run.time >= 10.0
+    for name in SHOE_WELL_MEANS:
+        _, y = uniform(r, f"fmu.{name}", 110.0, hold=name == "stuck_contact_nodes")
+        mm[name], mc[name] = float(np.mean(y[steady])), float(np.mean(run.data[name][steady]))
+    return mm, mc
+
+
 @pytest.mark.slow
 def test_shoe_well_run_matches_core():
     """110 s of the shoe-well case (stick-slip with wall contact in both hole sections): bit-speed peak,
     stick-slip period and stuck fraction, and the mean surface torque, contact torque and stuck contact
     node count over 10-110 s, within 2 % of the core's run."""
-    _, run, _ = shoe_well_core(110.0)
-    r = simulate(shoe_well_model(), 110.0)
-    mm = metrics(r, "fmu.bit_speed", "fmu.bit_mode")
-    mc = bit_metrics(run.time, run.data["bit_speed"], run.data["bit_mode"])
+    mm, mc = shoe_well_run_figures()
     assert mm["stick_slip"] and mc["stick_slip"]
-    for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction"):
+    for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction", *SHOE_WELL_MEANS):
         assert rel(mm[key], mc[key]) <= RTOL, (key, mm[key], mc[key])
-    steady = run.time >= 10.0
-    for name in ("surface_torque", "contact_torque", "stuck_contact_nodes"):
-        _, y = uniform(r, f"fmu.{name}", 110.0, hold=name == "stuck_contact_nodes")
-        assert rel(np.mean(y[steady]), np.mean(run.data[name][steady])) <= RTOL, name
 
 
 # ----------------------------------------------------------------------------- known rumoca limitations
