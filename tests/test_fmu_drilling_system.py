@@ -22,6 +22,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "native"))
 from native_helpers import Native  # noqa: E402
+from shared_build import copy_native  # noqa: E402
 
 from drillstring.cosim.master import run_monolithic  # noqa: E402
 from drillstring.model import parameters as P  # noqa: E402
@@ -41,11 +42,10 @@ BIN = {2: "linux64", 3: "x86_64-linux"}
 
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory):
-    """{fmi: unzipped DrillingSystem FMU} (the FMUs themselves in the folders fmi2/ and fmi3/ beside them)."""
-    from drillstring.fmi import native_build
-
+    """{fmi: unzipped DrillingSystem FMU} (the FMUs themselves, copies of the session's build, in the folders fmi2/
+    and fmi3/ beside them)."""
     out = tmp_path_factory.mktemp("drilling_system")
-    paths = native_build.build(out, only=[MODEL], quiet=True)
+    paths = copy_native(tmp_path_factory, MODEL, out)
     dirs = {}
     for p in paths:
         fmi = int(p.parent.name[-1])

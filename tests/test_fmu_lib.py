@@ -1,7 +1,7 @@
 """Helpers shared by the FMU tests (no tests in this file).
 
-``built_fmus(tmp_path_factory)`` builds the three FMUs once per test session into a temporary folder
-(with build_fmu.py, as a user would); :class:`Fmu` drives one instance through fmpy's FMU2Slave with a
+``built_fmus(tmp_path_factory)`` gives the three pythonfmu FMUs of the session's one build (shared_build.py:
+build_fmu.py into a temporary folder, as a user would); :class:`Fmu` drives one instance through fmpy's FMU2Slave with a
 logger that records every message.
 """
 
@@ -17,23 +17,19 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from drillstring.fmi import build as build_fmu  # noqa: E402
+from shared_build import shared_build  # noqa: E402
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,  # noqa: E402
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-_CACHE = {}
-
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 
 
 def built_fmus(tmp_path_factory) -> dict:
-    """{model: path} of the three FMUs, built once per session."""
-    if "paths" not in _CACHE:
-        out = tmp_path_factory.mktemp("fmus")
-        paths = build_fmu.build(out)
-        _CACHE["paths"] = {p.stem: p for p in paths}
-    return _CACHE["paths"]
+    """{model: path} of the three pythonfmu FMUs, built once per session (read only: copy one to change it)."""
+    out = shared_build(tmp_path_factory)["fmus"]
+    return {model: out / f"{model}.fmu" for model in build_fmu.MODELS}
 
 
 class Fmu:

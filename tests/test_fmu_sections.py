@@ -15,7 +15,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "native"))
 
-from test_fmu_lib import Fmu, build_fmu  # noqa: E402
+from test_fmu_lib import Fmu, built_fmus  # noqa: E402
 from test_native_equality import assert_same, python_reference  # noqa: E402
 from test_native_sections import DEPTHS, FIVE, slot_params  # noqa: E402
 from test_native_well import fmi2_params  # noqa: E402
@@ -27,7 +27,7 @@ SENSORS = [f"sensor[{k}].{q}" for q in ("speed", "torque") for k in range(1, K +
 
 @pytest.fixture(scope="module")
 def drillstring_fmu(tmp_path_factory):
-    return build_fmu.build(tmp_path_factory.mktemp("fmu_sections"), only=["DrillString"])[0]
+    return built_fmus(tmp_path_factory)["DrillString"]
 
 
 def test_five_section_string_in_fmpy_equals_python_stepper(drillstring_fmu):

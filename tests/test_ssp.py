@@ -17,16 +17,15 @@ from drillstring.fmi.build import CHECKOUT
 from drillstring.errors import ParameterError
 from drillstring.model.profiles import Ramp, constant
 from drillstring.model.topdrive import TopDriveParams
+from shared_build import shared_build
 
 
 @pytest.fixture(scope="session")
 def built(tmp_path_factory):
-    """TopDrive.fmu and DrillString.fmu built once for this file, and the SSP the build writes."""
-    from drillstring.build import build
-
+    """TopDrive.fmu and DrillString.fmu of the session's build (shared_build.py), and the SSP the build writes."""
     mod = system
-    out = tmp_path_factory.mktemp("ssp_build") / "fmus"
-    paths = build(out, only=["TopDrive", "DrillString"])
+    build = shared_build(tmp_path_factory)
+    out, paths = build["fmus"], build["paths"]
     path = out.parent / "DrillingSystem.ssp"
     assert path in paths
     return {"mod": mod, "out": out, "ssp": path, "fmus": mod.ssp_fmus(out)}

@@ -16,6 +16,7 @@ import pytest
 
 from drillstring.cosim import ssp, ssp_hosts
 from drillstring.studies import system
+from shared_build import native_fmu, shared_build
 
 T_END = 20.0
 OMSIMULATOR = os.environ.get("OMSIMULATOR")
@@ -26,10 +27,9 @@ needs_omsimulator = pytest.mark.skipif(
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    from drillstring.build import build
-
-    out = tmp_path_factory.mktemp("ssp_hosts") / "fmus"
-    paths = build(out, only=["TopDrive", "DrillString"])
+    """The SSP of the session's build (shared_build.py) in both forms, and its host references."""
+    build = shared_build(tmp_path_factory)
+    out, paths = build["fmus"], build["paths"]
     path = out.parent / "DrillingSystem.ssp"
     assert path in paths and ssp.osp_path(path) in paths
     return {"ssp": path, "osp": ssp.osp_path(path), "refs": system.host_references(path, t_end=T_END)}
@@ -165,11 +165,8 @@ OMS_CSV_REL = 1e-11   # OMSimulator's result file: its decimal digits cost up to
 
 @pytest.fixture(scope="module")
 def drilling_system_fmu(tmp_path_factory):
-    from drillstring.fmi import native_build
-
-    (path,) = [p for p in native_build.build(tmp_path_factory.mktemp("ds"), only=["DrillingSystem"], quiet=True)
-               if p.parent.name == "fmi2"]
-    return path
+    """The FMI 2.0 DrillingSystem.fmu of the session's build."""
+    return native_fmu(tmp_path_factory, "DrillingSystem", 2)
 
 
 @needs_omsimulator

@@ -31,6 +31,7 @@ from drillstring.model.topdrive import CONTROLLERS, TopDriveParams, topdrive_sys
 sys.path.insert(0, str(Path(__file__).resolve().parent / "native"))
 from native_helpers import Native  # noqa: E402
 from test_fmu_lib import OK, Fmu, built_fmus  # noqa: E402
+from shared_build import native_fmu  # noqa: E402
 
 PIPE = pipe()                                  # 2000 m of the paper's drill pipe, 2 m elements
 ZETA = PIPE.impedance
@@ -180,12 +181,11 @@ def _core_topdrive(n):
 
 @pytest.fixture(scope="module")
 def native_topdrive(tmp_path_factory):
-    from drillstring.fmi import native_build
-
+    """{fmi: unzipped native TopDrive FMU} of the session's build."""
     out = tmp_path_factory.mktemp("td_native")
     dirs = {}
     for fmi in (2, 3):
-        path = native_build.build_one("TopDrive", fmi, out / f"fmi{fmi}", {}, windows=False)
+        path = native_fmu(tmp_path_factory, "TopDrive", fmi)
         dirs[fmi] = out / f"unzipped{fmi}"
         with zipfile.ZipFile(path) as z:
             z.extractall(dirs[fmi])

@@ -16,6 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
+from shared_build import shared_build  # noqa: E402
 from test_fmu_lib import built_fmus  # noqa: E402
 
 _spec = importlib.util.spec_from_file_location("fuzz_fmus", ROOT / "benchmarks" / "fuzz_fmus.py")
@@ -39,14 +40,14 @@ def build_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def every_fmu(build_dir, tmp_path_factory):
-    """A build folder as `python build_fmu.py` makes it: fmus/ (pythonfmu), fmi2/ and fmi3/ (native)."""
+    """A build folder as `python build_fmu.py` makes it: fmus/ (pythonfmu), fmi2/ and fmi3/ (native); a copy of
+    the session's build, without its SSPs."""
     import shutil
-
-    from drillstring.fmi import native_build
 
     root = tmp_path_factory.mktemp("fuzz_build")
     shutil.copytree(build_dir, root / "fmus", ignore=shutil.ignore_patterns("*.ssp", "[0-9]*x[0-9]*"))
-    native_build.build(root, quiet=True)
+    for fmi in ("fmi2", "fmi3"):
+        shutil.copytree(shared_build(tmp_path_factory)["root"] / fmi, root / fmi)
     return root
 
 

@@ -1,4 +1,5 @@
-"""Fixtures of the native-FMU tests (helpers in native_helpers.py): the eight native FMUs (four models, FMI 2.0 and 3.0) built once per session."""
+"""Fixtures of the native-FMU tests (helpers in native_helpers.py): the eight native FMUs (four models, FMI 2.0 and 3.0)
+of the session's one build (tests/shared_build.py)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import zipfile
 import pytest
 
 from native_helpers import MODELS, Native, load_native_build
+from shared_build import native_fmu
 
 
 @pytest.fixture(scope="session")
@@ -15,11 +17,9 @@ def native_build():
 
 
 @pytest.fixture(scope="session")
-def native_fmus(tmp_path_factory, native_build):
-    """{(model, fmi): path} of the eight native FMUs (64 + 32 elements)."""
-    out = tmp_path_factory.mktemp("native")
-    native_build.build(out, quiet=True)
-    return {(m, v): out / f"fmi{v}" / f"{m}.fmu" for m in MODELS for v in (2, 3)}
+def native_fmus(tmp_path_factory):
+    """{(model, fmi): path} of the eight native FMUs (64 + 32 elements; read only: copy one to change it)."""
+    return {(m, v): native_fmu(tmp_path_factory, m, v) for m in MODELS for v in (2, 3)}
 
 
 @pytest.fixture(scope="session")
