@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import ctypes as C
 import weakref
 from dataclasses import dataclass, field
 

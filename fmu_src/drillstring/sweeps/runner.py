@@ -49,8 +49,8 @@ worker died is submitted again run by run); a re-started sweep skips every run i
 Per-run columns (SI units): parameters (rotary_speed [rad/s], wob [N], xi, friction_speed,
 topdrive_mode, drive, engine, model, t_end [s], sweep_json: every swept key, form), status ("ok",
 "error", "skipped": a chained run whose predecessor failed), error, wall_s and cpu_s (wall and CPU
-time of the run on its worker [s]), simulate_s and analysis_s (CPU time of the worker thread in its simulation and in its
-metrics [s]), and the metrics (see ``run_metrics``).
+time of the run on its worker [s]), simulate_s and analysis_s (CPU time of the worker thread in its
+simulation and in its metrics [s]), and the metrics (see ``run_metrics``).
 """
 
 from __future__ import annotations
