@@ -44,6 +44,7 @@ import random
 import re
 import subprocess
 import sys
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -736,13 +737,18 @@ def batch_process(fmu, kind, runs, seed, timeout, sources="", skip=0, cycles=100
            "--runs", str(runs), "--seed", str(seed), "--sources", sources, "--skip", str(skip),
            "--cycles", str(cycles)]
     t = time.perf_counter()
+    # the worker extracts its FMU (and pythonfmu its resources) under TMPDIR: a directory of its own, removed
+    # here whether the worker ended, crashed or hung, so a campaign of 10^4 batches leaves nothing behind
+    tmp = tempfile.TemporaryDirectory(prefix="fuzz_worker_", ignore_cleanup_errors=True)
     try:
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env={**os.environ, "TMPDIR": tmp.name})
     except subprocess.TimeoutExpired as e:
         lines = [ln for ln in (e.stdout or b"").decode(errors="replace").splitlines() if ln.startswith("{")]
         res = json.loads(lines[-1]) if lines else {}
         return {**res, "runs": runs, "hangs": 1, "examples": [f"{kind}: timeout after {timeout} s"],
                 "exit": "timeout"}, time.perf_counter() - t
+    finally:
+        tmp.cleanup()
     lines = [ln for ln in r.stdout.splitlines() if ln.startswith("{")]
     if r.returncode != 0 or not lines:
         res = json.loads(lines[-1]) if lines else {}

@@ -2,6 +2,7 @@
 failures mid-run, streaming."""
 
 import csv
+import tempfile
 
 import numpy as np
 import pytest
@@ -47,7 +48,8 @@ def test_both_schemes_converge_to_monolithic_truth(built_fmus):
     assert gs[0] > gs[1] > gs[2]
 
 
-def test_fmu_failure_mid_run_gives_reason_and_partial_results(built_fmus):
+def test_fmu_failure_mid_run_gives_reason_and_partial_results(built_fmus, tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))   # where the master extracts the FMU
     # the WOB profile turns NaN at t = 2 s: the FMU must refuse it with a logged reason
     with pytest.raises(CoSimulationError) as e:
         run_direct(built_fmus["DrillString"], {}, constant(5.0), lambda t: 4e4 if t < 2.0 else float("nan"),
@@ -58,8 +60,10 @@ def test_fmu_failure_mid_run_gives_reason_and_partial_results(built_fmus):
     assert err.partial["time"][-1] <= 2.0 + 1e-9
     assert np.all(np.isfinite(err.partial["bit_speed"]))
     # nothing is left behind: a new run in the same process works
+    assert list(tmp_path.iterdir()) == []   # the failed run removed its extracted FMU
     ok = run_direct(built_fmus["DrillString"], {}, constant(5.0), constant(1e4), t_end=1.0)
     assert ok.time[-1] == pytest.approx(1.0)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_streaming_csv_matches_memory(built_fmus, tmp_path):

@@ -8,6 +8,7 @@ logger that records every message.
 from __future__ import annotations
 
 import ctypes
+import shutil
 import sys
 from pathlib import Path
 
@@ -38,6 +39,7 @@ class Fmu:
     def __init__(self, path, instance_name="instance", unzipdir=None):
         self.path = Path(path)
         self.md = read_model_description(str(path), validate=False)
+        self._own_dir = unzipdir is None   # extracted here: removed by free()
         self.dir = unzipdir or extract(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.logs = []
@@ -125,6 +127,8 @@ class Fmu:
         except FMICallException:
             pass
         self.slave.freeInstance()
+        if self._own_dir:
+            shutil.rmtree(self.dir, ignore_errors=True)
 
 
 def run(fmu: Fmu, inputs, outputs, dt, n):

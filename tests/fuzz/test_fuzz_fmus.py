@@ -9,6 +9,7 @@ import math
 import struct
 import random
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -92,12 +93,15 @@ def test_batches_group_kinds_up_to_the_batch_size():
     assert fuzz.batches(("a", "b"), 100, 60) == [("a", 60), ("a", 40), ("b", 60), ("b", 40)]
 
 
-def test_a_crash_and_a_hang_are_counted(build_dir, monkeypatch):
-    """batch_process counts a worker that dies or runs over its time."""
+def test_a_crash_and_a_hang_are_counted(build_dir, monkeypatch, tmp_path):
+    """batch_process counts a worker that dies or runs over its time, and removes what the worker extracted."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
     res, _ = fuzz.batch_process(build_dir / "missing.fmu", "inputs", 3, 0, 60)
     assert res["crashes"] == 1
     res, _ = fuzz.batch_process(build_dir / "TopDrive.fmu", "inputs", 10 ** 6, 0, 5)
     assert res["hangs"] == 1
+    assert list(tmp_path.iterdir()) == []   # the killed worker's extracted FMU is gone too
 
 
 def test_crafted_states_know_the_core_layout_and_recompute_the_checksum():
