@@ -6,7 +6,7 @@ beside the tolerance the test holds it to.  Writes docs/results/modelica.md.
 
 Several minutes: besides the 16 + 8 element runs it runs the paper's 64 + 32 mesh (the FE example and the two
 top-drive controllers, 110 s each), Examples.DeviatedWell and the shoe well's 110 s run, about a minute of rumoca
-each.  Not part of the test suite.
+each; and Examples.SurveyedWell (16 + 8, 15 s).  Not part of the test suite.
 """
 
 from __future__ import annotations
@@ -236,8 +236,36 @@ def point_inertias() -> Table:
     return t
 
 
+def surveys() -> Table:
+    from drillstring.model.well import Survey
+
+    t = Table("Survey stations", "Functions.surveyInclinationAzimuth at the 90 depths of the test's survey with every case "
+              "of the core's interpolation against ds_well_min_curvature; Examples.SurveyedWell (16 + 8, build to 44.5 deg "
+              "while turning through south) against the core's ds_well_string, ds_well_forces and stepper of the same "
+              "stations at 40 kN (normal forces, torque bounds: of their largest values); its 15 s run (top ramped to "
+              "7.33 rad/s over 2 s) against the core's stepper: bit speed of the set-point, surface torque of its "
+              "largest value, mean contact torque over 2-15 s relative; the core's run with the turn left out (the "
+              "first station's azimuth throughout) must differ by more than the tolerance.")
+    d = tm.survey_function_differences()
+    for key in ("inclination", "azimuth"):
+        t.add(f"surveyInclinationAzimuth: {key} [rad]", "", "", d[key], 1e-12, "rad")
+    d = timed("Examples.SurveyedWell 16 + 8, static", tm.surveyed_well_static_differences)
+    for key in ("inclination", "azimuth"):
+        t.add(f"Examples.SurveyedWell: {key} at the nodes [rad]", "", "", d[key], 1e-12, "rad")
+    for key in ("normal force", "static torque bound", "kinetic torque bound", "hook load"):
+        t.add(f"Examples.SurveyedWell: {key}", "", "", d[key], 1e-12)
+    figures = timed("Examples.SurveyedWell 16 + 8, 15 s", tm.surveyed_well_run_figures)
+    r, survey = tm.surveyed_well_run(tm.SURVEY_RUN_T_END)
+    planar = tm.surveyed_well_run_figures(Survey(survey.md, survey.inclination, np.full(len(survey.md), survey.azimuth[0])))
+    for key, diff in figures.items():
+        t.add(f"run: {key}", "", "", diff, tm.RTOL, "of the scale" if key in tm.POINT_RUN_SERIES else "relative")
+        t.check(f"run: {key}, the core without the turn against the core", planar[key],
+                f"> {tm.RTOL:g} (the check can fail)", planar[key] > tm.RTOL)
+    return t
+
+
 def main():
-    tables = [f() for f in (bit_protocol, modes, topdrive, contact, point_inertias)]
+    tables = [f() for f in (bit_protocol, modes, topdrive, contact, point_inertias, surveys)]
     wall = ("## Wall times of the rumoca runs\n\n| run | wall time [s] |\n|---|---|\n"
             + "\n".join(f"| {k} | {v:.1f} |" for k, v in WALL.items()) + "\n")
     ok = all("| NO |" not in row for t in tables for row in t.rows)

@@ -287,6 +287,23 @@ def test_fe_fmu_wrapper_parameters_match_schema():
         assert final(r, f"v{i}") == pytest.approx(default, rel=1e-15, abs=0), p.name
 
 
+def test_fe_fmu_wrapper_survey_matches_schema():
+    """FMUs.DrillString takes the survey under the FMI 3.0 DrillString FMU's names: the structural parameter n_stations
+    (the schema's default 0, the profile, and range 0 .. 200) and the arrays survey.md, survey.inclination,
+    survey.azimuth of n_stations entries with the schema's units."""
+    from drillstring.model.parameters import SURVEY_ARRAYS, parameter
+
+    literal = lambda v: v["Literal"]["value"]["Integer"]  # noqa: E731
+    n = parameter("structure.n_stations")
+    flat = compiled("DrillStringDynamics.FMUs.DrillString").to_dict("flat")["variables"]
+    assert n.fmu == "n_stations" and literal(flat["n_stations"]["start"]) == n.default == 0
+    assert (literal(flat["n_stations"]["min"]), literal(flat["n_stations"]["max"])) == n.fmu_range
+    body = "  extends DrillStringDynamics.FMUs.DrillString(section(elements={2, 1}), n_nodes=4, n_stations=3);"
+    flat = harness(body, name="Stations").to_dict("flat")["variables"]
+    for p in SURVEY_ARRAYS:
+        assert flat[p.fmu]["unit"] == p.unit and flat[p.fmu]["dims"] == [3], (p.fmu, flat[p.fmu]["unit"])
+
+
 def test_fmu_wrapper_names_match_pythonfmu_sources():
     """The Modelica wrappers use the variable names the pythonfmu slaves declare."""
     pkg = Path(__file__).resolve().parents[1] / "fmu_src" / "drillstring"
@@ -948,16 +965,17 @@ def point_inertia_model_run(points, t_end: float = POINT_RUN_T_END):
 POINT_RUN_SERIES = ("bit_speed", "surface_torque")   # the compared series (their scales: see run_differences)
 
 
-def model_series(r, t_end: float = POINT_RUN_T_END) -> dict:
-    """The compared series of an FMUs.DrillString result on the 80 Hz grid of the core's run."""
-    return {k: uniform(r, f"fmu.{k}", t_end)[1] for k in POINT_RUN_SERIES}
+def model_series(r, t_end: float = POINT_RUN_T_END, prefix: str = "fmu", keys=POINT_RUN_SERIES) -> dict:
+    """The compared series ``keys`` of an FMUs.DrillString result (instance ``prefix``) on the 80 Hz grid of the
+    core's run."""
+    return {k: uniform(r, f"{prefix}.{k}", t_end)[1] for k in keys}
 
 
-def run_differences(series: dict, run) -> dict:
+def run_differences(series: dict, run, keys=POINT_RUN_SERIES) -> dict:
     """Largest difference of each compared series from the core ``run``'s over its scale: the set-point 7.33 rad/s
-    for the bit speed, the run's largest value for the surface torque."""
-    scale = {"bit_speed": 7.33, "surface_torque": float(np.max(np.abs(run.data["surface_torque"])))}
-    return {k: float(np.max(np.abs(series[k] - run.data[k]))) / scale[k] for k in POINT_RUN_SERIES}
+    for the bit speed, the run's largest value for a torque."""
+    scale = {k: 7.33 if k == "bit_speed" else float(np.max(np.abs(run.data[k]))) for k in keys}
+    return {k: float(np.max(np.abs(series[k] - run.data[k]))) / scale[k] for k in keys}
 
 
 def test_point_inertia_run_matches_core():
@@ -1159,21 +1177,29 @@ def shoe_well_geometry():
 
 
 @lru_cache(maxsize=None)
-def shoe_well_core(t_end: float):
-    """(the core's stepper after a run to t_end, its Run, its WellContact) of the shoe-well case."""
+def well_core(well, t_end: float, ramp: float = 10.0):
+    """(the core's stepper after a run to t_end, its Run, its WellContact) of shoe_well_geometry() in ``well`` (a
+    drillstring.model.well.Well): lumped mass, xi = 0.03, slip-rate friction, top ramped to 7.33 rad/s over ``ramp``
+    seconds, 40 kN."""
     from drillstring.integrate.simulate import run_profile
     from drillstring.integrate.stepper import Stepper
     from drillstring.model.damping import Rayleigh
     from drillstring.model.fe import fe_system
     from drillstring.model.friction import BitRockFriction
     from drillstring.model.profiles import Ramp, constant
-    from drillstring.model.well import Hole, Profile, Well
 
     geometry = shoe_well_geometry()
-    contact = Well(Profile(**SHOE_WELL), Hole(shoe_depth=SHOE_DEPTH)).contact(geometry)
+    contact = well.contact(geometry)
     system = fe_system(geometry, Rayleigh.from_ratio(0.03), mass="lumped")
     st = Stepper(system, BitRockFriction(friction_speed="slip_rate"), contact=contact)
-    return st, run_profile(st, Ramp(7.33, 10.0), constant(40000.0), t_end), contact
+    return st, run_profile(st, Ramp(7.33, ramp), constant(40000.0), t_end), contact
+
+
+def shoe_well_core(t_end: float):
+    """well_core of the shoe-well case."""
+    from drillstring.model.well import Hole, Profile, Well
+
+    return well_core(Well(Profile(**SHOE_WELL), Hole(shoe_depth=SHOE_DEPTH)), t_end)
 
 
 @lru_cache(maxsize=None)
@@ -1268,6 +1294,184 @@ def test_shoe_well_run_matches_core():
     assert mm["stick_slip"] and mc["stick_slip"]
     for key in ("bit_speed_peak", "stick_slip_period", "stuck_fraction", *SHOE_WELL_MEANS):
         assert rel(mm[key], mc[key]) <= RTOL, (key, mm[key], mc[key])
+
+
+# ----------------------------------------------------------------------------- survey stations
+# Functions.surveyInclinationAzimuth on a survey with every case of the core's interpolation (stations in degrees:
+# md, inclination, azimuth): a vertical stretch whose azimuth changes (the azimuth of the nearer station), a build
+# with an azimuth outside -pi .. pi (350 deg), a straight hold, a dogleg below 1e-9 rad (the linear weights), a
+# build past horizontal to an azimuth of 370 deg, a turn through south
+EDGE_SURVEY = ((0.0, 0.0, 0.0), (100.0, 0.0, 40.0), (400.0, 30.0, 350.0), (600.0, 30.0, 350.0),
+               (800.0, 30.0 + 1e-8, 350.0), (1000.0, 95.0, 370.0), (1300.0, 90.0, 200.0), (1500.0, 60.0, 190.0))
+SURVEYED_WELL = "DrillStringDynamics.Examples.SurveyedWell"
+SURVEYED_STATIONS = 12           # the example's n_stations
+SURVEYED_SHOE = 1000.0           # [m] the example's well.shoe_depth
+SURVEY_RUN_T_END = 15.0          # [s] the top ramped to 7.33 rad/s over 2 s: the first slip, stick and break-away
+
+
+def modelica_array(values) -> str:
+    return "{" + ", ".join(repr(float(x)) for x in values) + "}"
+
+
+def survey_function_differences() -> dict:
+    """Functions.surveyInclinationAzimuth at 90 depths of EDGE_SURVEY (every 20 m from 7 m, the stations and the
+    midpoints between them) against the core's minimum curvature (ds_well_min_curvature through Survey.at): the
+    largest differences of the inclination and the azimuth [rad], and the number of depths on a vertical tangent
+    whose azimuth is not 0 (the nearer station's)."""
+    from drillstring.model.well import Survey
+
+    md, inc, azi = (np.array(c) for c in zip(*EDGE_SURVEY))
+    survey = Survey.from_degrees(md, inc, azi)
+    pts = np.unique(np.r_[np.arange(7.0, md[-1], 20.0), md, (md[1:] + md[:-1]) / 2])
+    n, m = pts.size, md.size
+    body = (f"  parameter DrillStringDynamics.Units.Length p[{n}] = {modelica_array(pts)} \"depths\";\n"
+            f"  parameter DrillStringDynamics.Units.Length smd[{m}] = {modelica_array(survey.md)} \"stations md\";\n"
+            f"  parameter DrillStringDynamics.Units.Angle sinc[{m}] = {modelica_array(survey.inclination)} "
+            "\"stations inclination\";\n"
+            f"  parameter DrillStringDynamics.Units.Angle sazi[{m}] = {modelica_array(survey.azimuth)} \"stations azimuth\";\n"
+            f"  final parameter DrillStringDynamics.Units.Angle incAzi[{n}, 2] = "
+            "DrillStringDynamics.Functions.surveyInclinationAzimuth(p, smd, sinc, sazi) \"at the depths\";\n"
+            f"  DrillStringDynamics.Units.Angle inc[{n}] = incAzi[:, 1] \"inclination\";\n"
+            f"  DrillStringDynamics.Units.Angle azi[{n}] = incAzi[:, 2] \"azimuth\";")
+    r = simulate(harness(body, name="SurveyFunction"), 0.02, dt=0.01)
+    core = survey.at(pts)
+    got = {k: np.array([final(r, f"{k}[{i}]") for i in range(1, n + 1)]) for k in ("inc", "azi")}
+    return {"depths": n, "inclination": float(np.max(np.abs(got["inc"] - core["inclination"]))),
+            "azimuth": float(np.max(np.abs(got["azi"] - core["azimuth"]))),
+            "vertical with azimuth": int(np.sum((core["inclination"] == 0) & (core["azimuth"] != 0)))}
+
+
+def test_survey_inclination_azimuth_matches_core():
+    """Functions.surveyInclinationAzimuth at 90 depths of EDGE_SURVEY is the core's minimum curvature: inclination
+    and azimuth to 1e-12 rad, the vertical stretch's azimuth (the nearer station's) included."""
+    d = survey_function_differences()
+    assert d["depths"] == 90 and d["vertical with azimuth"] > 0
+    assert d["inclination"] <= 1e-12 and d["azimuth"] <= 1e-12, d
+
+
+def surveyed_well_model(rotary_speed: str = "7.33*min(time/2, 1)"):
+    """Examples.SurveyedWell with 16 + 8 elements and the top ramped over 2 s, its stations, the path and the loads at
+    the nodes exported."""
+    m, n = SURVEYED_STATIONS, 24
+    exports = [("Length", "smd", m, "drillString.survey.md"), ("Angle", "sinc", m, "drillString.survey.inclination"),
+               ("Angle", "sazi", m, "drillString.survey.azimuth"), ("Angle", "inc", n + 1, "drillString.string.inc"),
+               ("Angle", "azi", n + 1, "drillString.string.azi"), ("Force", "Fn", n, "drillString.string.Fn_e"),
+               ("Torque", "tau0", n - 1, "drillString.string.tau0_node"),
+               ("Torque", "tauK", n - 1, "drillString.string.tauK_node")]
+    body = (f"  extends {SURVEYED_WELL}(nPipe=16, nCollar=8, rampTime=2);\n"
+            + "".join(f"  DrillStringDynamics.Units.{u} {v}[{k}] = {e} \"{e}\";\n" for u, v, k, e in exports))
+    return harness(body, name="SurveyedWell16")
+
+
+@lru_cache(maxsize=None)
+def surveyed_well_run(t_end: float):
+    """(the Modelica result of the surveyed well, 16 + 8, over t_end; the example's survey as a core Survey)."""
+    from drillstring.model.well import Survey
+
+    r = simulate(surveyed_well_model(), t_end, dt=0.05 if t_end < 1.0 else 1.0 / RATE)
+    st = [[final(r, f"{v}[{i}]") for i in range(1, SURVEYED_STATIONS + 1)] for v in ("smd", "sinc", "sazi")]
+    return r, Survey(*st)
+
+
+def surveyed_well_core(survey, t_end: float):
+    """well_core of the example's string (16 + 8) in its survey, the top ramped over 2 s."""
+    from drillstring.model.well import Hole, Well
+
+    return well_core(Well(survey, Hole(shoe_depth=SURVEYED_SHOE)), t_end, 2.0)
+
+
+def surveyed_well_static_differences() -> dict:
+    """Examples.SurveyedWell (16 + 8) against the core's ds_well_string / ds_well_forces / stepper bounds of the same
+    stations at 40 kN: the largest differences of the inclination and azimuth at the nodes [rad], and the largest
+    relative differences of the elements' normal forces, the contact nodes' static and kinetic torque bounds and the
+    hook load; with the largest jump of the node azimuths [rad] and the largest inclination [rad]."""
+    r, survey = surveyed_well_run(0.02)
+    st, _, contact = surveyed_well_core(survey, SURVEY_RUN_T_END)   # the bounds at the run's constant 40 kN
+    get = lambda name, m: np.array([final(r, f"{name}[{i}]") for i in range(1, m + 1)])  # noqa: E731
+    relmax = lambda a, b: float(np.max(np.abs(a - b)) / np.max(np.abs(b)))  # noqa: E731
+    inc, azi = get("inc", 25), get("azi", 25)
+    ts, tk = st.contact_node_bounds()
+    return {"inclination": float(np.max(np.abs(inc - contact.inclination))),
+            "azimuth": float(np.max(np.abs(azi - contact.azimuth))),
+            "normal force": relmax(get("Fn", 24), contact.forces(40000.0)[1]),
+            "static torque bound": relmax(get("tau0", 23), ts[1:-1]),
+            "kinetic torque bound": relmax(get("tauK", 23), tk[1:-1]),
+            "hook load": rel(final(r, "drillString.hook_load"), st.hook_load),
+            "azimuth jump": float(np.max(np.abs(np.diff(azi)))), "largest inclination": float(inc.max())}
+
+
+def test_surveyed_well_normal_forces_match_core():
+    """Examples.SurveyedWell (16 + 8): the inclination and azimuth at the nodes are the core's (ds_well_string of the
+    same stations) to 1e-12 rad, the elements' normal forces at 40 kN (ds_well_forces), the contact nodes' static and
+    kinetic torque bounds and the hook load to 1e-12 of their largest values; the path crosses south (the node
+    azimuths jump from pi to -pi), so the change of azimuth modulo 2 pi is exercised."""
+    d = surveyed_well_static_differences()
+    assert d.pop("azimuth jump") > np.pi and d.pop("largest inclination") > np.radians(40.0)
+    for key, diff in d.items():
+        assert diff <= 1e-12, (key, diff)
+
+
+def surveyed_well_run_figures(survey=None) -> dict:
+    """Examples.SurveyedWell's 15 s run (16 + 8) against the core's run in the same survey (or in ``survey``): the
+    largest differences of the bit speed and the surface torque over their scales (run_differences) and the relative
+    difference of the mean wall contact torque over 2-15 s (after the ramp)."""
+    r, stations = surveyed_well_run(SURVEY_RUN_T_END)
+    _, run, _ = surveyed_well_core(stations, SURVEY_RUN_T_END)
+    keys = (*POINT_RUN_SERIES, "contact_torque")
+    if survey is None:
+        series = model_series(r, SURVEY_RUN_T_END, "drillString", keys)
+    else:
+        other = surveyed_well_core(survey, SURVEY_RUN_T_END)[1].data
+        series = {k: other[k] for k in keys}
+    out = run_differences(series, run)
+    after = run.time >= 2.0
+    out["mean contact_torque"] = rel(float(np.mean(series["contact_torque"][after])),
+                                     float(np.mean(run.data["contact_torque"][after])))
+    return out
+
+
+def test_surveyed_well_run_matches_core():
+    """Examples.SurveyedWell (16 + 8, top ramped to 7.33 rad/s over 2 s, 40 kN, 15 s: the first slips, sticks and
+    break-aways) against the core's stepper in the same survey: bit speed within 2 % of the set-point, surface torque
+    within 2 % of its largest value, mean wall contact torque over 2-15 s within 2 %; the bit sticks in both; the
+    core's run in the survey's vertical plane (the same inclinations, the first station's azimuth throughout)
+    differs from it by more than that in every figure."""
+    from drillstring.model.well import Survey
+
+    for key, diff in surveyed_well_run_figures().items():
+        assert diff <= RTOL, (key, diff)
+    r, survey = surveyed_well_run(SURVEY_RUN_T_END)
+    _, run, _ = surveyed_well_core(survey, SURVEY_RUN_T_END)
+    assert np.any(run.data["bit_mode"] == 0)
+    assert np.any(uniform(r, "drillString.bit_mode", SURVEY_RUN_T_END, hold=True)[1] == 0)
+    planar = Survey(survey.md, survey.inclination, np.full(len(survey.md), survey.azimuth[0]))
+    without = surveyed_well_run_figures(planar)
+    assert min(without.values()) > RTOL, without
+
+
+# rumoca 0.10.2 reports an assert inside a function as "function assertion failed", without its message
+FUNCTION_ASSERT = "function assertion failed"
+
+
+@pytest.mark.parametrize("stations,message", [
+    ("n_stations=2, survey(md={1, 2200}, inclination={0, 0}, azimuth={0, 0})", FUNCTION_ASSERT),
+    ("n_stations=2, survey(md={0, 2000}, inclination={0, 0.5}, azimuth={0, 0})",
+     r"survey.md\[2\] = 2000 m: the well path is shorter than the string \(2150 m\)"),
+    ("n_stations=3, survey(md={0, 1500, 1400}, inclination={0, 0.5, 0.5}, azimuth={0, 0, 0})", FUNCTION_ASSERT),
+    ("n_stations=3, survey(md={0, 1000, 2200}, inclination={0, 0.5, 0.5 + 3.2}, azimuth={0, 0, 0})", FUNCTION_ASSERT),
+    ("n_stations=1, survey(md={0}, inclination={0}, azimuth={0})",
+     "n_stations = 1: at least two survey stations are needed")],
+    ids=["first-not-at-top", "shorter-than-string", "depths-decrease", "inclination-above-pi", "one-station"])
+def test_drill_string_refuses_impossible_survey(stations, message):
+    """FMUs.DrillString stops at an impossible survey, as the core refuses it: the first station below the top (the
+    top node lies above the survey), a path shorter than the string, depths that decrease, an inclination above pi,
+    a single station; the same string with a valid survey runs."""
+    body = ("  DrillStringDynamics.FMUs.DrillString fmu(section(elements={{2, 1}}), n_nodes=4, {});\n"
+            "equation\n  fmu.rotary_speed = 0;\n  fmu.wob = 0;")
+    with pytest.raises(rumoca.SimulationError, match=message):
+        simulate(harness(body.format(stations), name="BadSurvey"), 0.02, dt=0.01)
+    valid = "n_stations=3, survey(md={0, 1000, 2200}, inclination={0, 0.5, 0.5}, azimuth={0, 0, 0})"
+    assert final(simulate(harness(body.format(valid), name="GoodSurvey"), 0.02, dt=0.01), "fmu.hook_load") > 0
 
 
 # ----------------------------------------------------------------------------- known rumoca limitations

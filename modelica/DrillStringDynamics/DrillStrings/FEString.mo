@@ -117,8 +117,9 @@ mass-proportional damping alpha J_i acting on the absolute speed, i.e. mud drag 
 Node 0 (<code>top</code>) is at <code>flange_top</code>. This is exactly the Python core's
 <code>fe_system(geometry, Rayleigh(alpha, beta), mass=\"lumped\")</code>.</p>
 <p><b>Wall contact</b> (<code>enableContact = true</code>): the well's inclination and azimuth at
-the nodes (<code>inc</code>, <code>azi</code>, e.g. interpolated from the survey by minimum
-curvature) give each element's soft-string normal force F_n,e
+the nodes (<code>inc</code>, <code>azi</code>, e.g. a survey's stations interpolated by minimum
+curvature with <a href=\"modelica://DrillStringDynamics.Functions.surveyInclinationAzimuth\">surveyInclinationAzimuth</a>,
+as <a href=\"modelica://DrillStringDynamics.FMUs.DrillString\">FMUs.DrillString</a> does) give each element's soft-string normal force F_n,e
 (<a href=\"modelica://DrillStringDynamics.Functions.softStringNormalForces\">softStringNormalForces</a>:
 buoyed weight W_e = rho g A L_e (1 - rho_mud/rho), tension from the bit up with <code>wob</code> as the
 compression at the bit). Element e carries the torque limits mu_s,e r_e F_n,e and mu_k,e r_e F_n,e

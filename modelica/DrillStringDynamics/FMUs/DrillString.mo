@@ -7,7 +7,9 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
   parameter Integer n_nodes(min=2) = 97 "Number of FE nodes, = 1 + sum(section.elements) (as the FMI 3.0 structural parameter)";
   parameter Records.PointInertia point_inertia[4] "Point inertias (the FMU's 4 point-inertia slots; inertia 0: slot unused)";
   parameter Records.Well well "The well: hole (mud, casing shoe, wall friction) and parametric profile";
-  parameter Boolean wall_contact = well.hold_inclination > 0 "true: set-valued wall contact at the interior nodes (default: when the profile leaves the vertical; a vertical well has no normal force)";
+  parameter Integer n_stations(min=0, max=200) = 0 "Number of survey stations (0: the path is the profile of well), as the FMI 3.0 structural parameter";
+  parameter Records.Survey survey(n_stations=n_stations) "Survey stations of the path (with n_stations > 0): survey.md, survey.inclination, survey.azimuth";
+  parameter Boolean wall_contact = n_stations > 0 or well.hold_inclination > 0 "true: set-valued wall contact at the interior nodes (default: with survey stations, or when the profile leaves the vertical; a vertical well has no normal force)";
   parameter Units.Force contact_wob = 40000 "Weight on bit the soft-string normal forces are computed with (the FMU uses the wob input of each step)";
   parameter Integer n_sensors(min=2) = 16 "Number of virtual sensors (DrillString.fmu: 16)";
   parameter Real mu_static(unit="1", min=0) = 0.8 "Static friction coefficient mu_s of the bit-rock contact [1]";
@@ -25,6 +27,9 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
   final parameter Integer N = n_nodes - 1 "Number of elements";
   final parameter Integer eSensor[n_sensors] = {min(N, max({if string.md_node[i] <= sensor[k].depth then i else 1 for i in 1:N + 1})) for k in 1:n_sensors} "Element each sensor lies in (the one below a node it lies on)";
   final parameter Real wSensor[n_sensors](each unit="1") = {(sensor[k].depth - string.md_node[eSensor[k]])/(string.md_node[eSensor[k] + 1] - string.md_node[eSensor[k]]) for k in 1:n_sensors} "Position of each sensor in its element, 0 (top node) .. 1 (bottom node) [1]";
+  final parameter Units.Length mdSurveyEnd = if n_stations > 0 then survey.md[n_stations] else sum(section.length) "Measured depth of the last survey station (without a survey: the string's length)";
+  final parameter Units.Length mdSurveyNode[N + 1] = {min(string.md_node[i], mdSurveyEnd) for i in 1:N + 1} "Node depths within the survey (a node past the last station, within 1e-12 of the length, taken on it, as the core)";
+  final parameter Units.Angle incAziSurvey[N + 1, 2] = if n_stations > 1 then Functions.surveyInclinationAzimuth(mdSurveyNode, survey.md, survey.inclination, survey.azimuth) else zeros(N + 1, 2) "Inclination and azimuth at the nodes from the survey (n_stations > 0)";
   final parameter Units.Force W_axial = sum({string.W_e[e]*cos((string.inc[e] + string.inc[e + 1])/2) for e in 1:N}) "Axial component of the string's buoyed weight (the hook load at zero WOB)";
   Interfaces.RealInput rotary_speed(unit="rad/s") "Rotary table (top) angular speed, prescribed [rad/s]";
   Interfaces.RealInput wob(unit="N") "Weight on bit [N], >= 0";
@@ -45,14 +50,20 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
     xi=xi, omega_i=omega_i, omega_j=omega_j,
     alpha=if damping_from_ratio then xi*2*omega_i*omega_j/(omega_i + omega_j) else rayleigh_alpha,
     beta=if damping_from_ratio then xi*2/(omega_i + omega_j) else rayleigh_beta,
-    enableContact=wall_contact, inc={Functions.profileInclination(string.md_node[i], well) for i in 1:N + 1},
-    azi=fill(well.azimuth, N + 1), rho_mud=well.mud_density, wob=contact_wob, shoeDepth=well.shoe_depth,
+    enableContact=wall_contact, inc={if n_stations > 0 then incAziSurvey[i, 1] else Functions.profileInclination(string.md_node[i], well) for i in 1:N + 1},
+    azi={if n_stations > 0 then incAziSurvey[i, 2] else well.azimuth for i in 1:N + 1}, rho_mud=well.mud_density, wob=contact_wob, shoeDepth=well.shoe_depth,
     mu_sCased=well.mu_static_cased, mu_kCased=well.mu_kinetic_cased, mu_sOpen=well.mu_static_open,
     mu_kOpen=well.mu_kinetic_open) "FE drill string (lumped mass) in the well";
   Components.BitRockFriction bitRock(mu_s=mu_static, mu_c=mu_kinetic, gamma=gamma, R_b=bit_radius,
     frictionSpeed=if friction_speed == 1 then Units.FrictionSpeed.SlipRate else Units.FrictionSpeed.Angular) "Bit-rock friction";
 equation
   assert(n_nodes == 1 + sum(section.elements), "DrillString: n_nodes must equal 1 + sum(section.elements)");
+  if n_stations > 0 then
+    assert(n_stations >= 2, "DrillString: n_stations = " + String(n_stations) + ": at least two survey stations are needed (0: the profile of well)");
+    assert(survey.md[1] == 0, "DrillString: survey.md[1] = " + String(survey.md[1]) + " m: the first station must be at the string's top (md 0)");
+    assert(survey.md[n_stations] >= sum(section.length)*(1 - 1e-12), "DrillString: survey.md[" + String(n_stations) + "] = "
+      + String(survey.md[n_stations]) + " m: the well path is shorter than the string (" + String(sum(section.length)) + " m)");
+  end if;
   for k in 1:n_sensors loop
     assert(sensor[k].depth >= 0 and sensor[k].depth <= string.md_node[N + 1], "DrillString: a sensor depth must lie on the string");
     sensor[k].speed = (1 - wSensor[k])*(if eSensor[k] == 1 then string.top.w else string.node[max(eSensor[k] - 1, 1)].w)
@@ -83,16 +94,27 @@ an array of <code>n_sections</code>: the FMU's used slots), the point inertias
 <code>point_inertia[k].depth</code>, <code>.inertia</code> (k = 1..4,
 <a href=\"modelica://DrillStringDynamics.Records.PointInertia\">Records.PointInertia</a>; inertia 0: slot unused), the well <code>well.mud_density</code>,
 <code>well.shoe_depth</code>, <code>well.mu_static_cased</code>, ..., <code>well.kickoff_depth</code>,
-... (<a href=\"modelica://DrillStringDynamics.Records.Well\">Records.Well</a>), the virtual sensors
+... (<a href=\"modelica://DrillStringDynamics.Records.Well\">Records.Well</a>), the survey stations
+<code>n_stations</code>, <code>survey.md</code>, <code>survey.inclination</code>,
+<code>survey.azimuth</code> (<a href=\"modelica://DrillStringDynamics.Records.Survey\">Records.Survey</a>,
+the FMI 3.0 names), the virtual sensors
 <code>sensor[k].depth</code> with the outputs <code>sensor[k].speed</code> and
 <code>sensor[k].torque</code>, and the outputs <code>hook_load</code>, <code>contact_torque</code> and
 <code>stuck_contact_nodes</code>. <code>n_nodes</code> = 1 + sum(section.elements) is given as in
 the FMI 3.0 FMU (a tool may not size arrays from an Integer array).</p>
+<p>The well path: with <code>n_stations</code> = 0 (the default) the profile of <code>well</code>
+(<a href=\"modelica://DrillStringDynamics.Functions.profileInclination\">profileInclination</a>, in the
+plane of <code>well.azimuth</code>); with <code>n_stations</code> &gt; 0 the survey stations, the
+inclination and azimuth at the nodes by minimum curvature between them
+(<a href=\"modelica://DrillStringDynamics.Functions.surveyInclinationAzimuth\">surveyInclinationAzimuth</a>),
+as the FMU does: the first station at md 0, the last at or below the string's length (within 1e-12;
+a node past it is taken on it), else an assert stops the model, as the FMU refuses the survey.</p>
 <p>The top node follows <code>rotary_speed</code> through a first-order lag of time constant
 1/w_crit (0.5 ms by default, the internal step of the Python core) so that the exported FMU needs no
 derivative of its input.</p>
-<p>Differences from the FMU: the wall contact is built when the profile leaves the vertical
-(<code>wall_contact</code>; in a vertical well the FMU's contact torque is 0 too), and its
+<p>Differences from the FMU: the wall contact is built with survey stations or when the profile leaves
+the vertical (<code>wall_contact</code>; in a vertical well the FMU's contact torque is 0 too, and a
+vertical stretch of a survey has no normal force), and its
 soft-string normal forces are computed once, with the parameter <code>contact_wob</code>, where the
 FMU uses each step's <code>wob</code> input (the hook load follows the input in both).</p>
 </html>"));

@@ -23,18 +23,20 @@ class Overview "Overview of the library"
     mass, Rayleigh damping; section arrays and element counts are parameters; optional wall contact
     friction at the nodes with soft-string normal forces from the well's inclination and azimuth, and
     the cased-hole friction pair above a casing shoe, the open-hole pair below).</li>
-<li><b>Records</b>: <code>Section</code> and <code>Well</code>, the parameter groups of the DrillString
-    FMU (<code>section[k].length</code>, <code>well.shoe_depth</code>, ...); <code>TopDriveGains</code>
+<li><b>Records</b>: <code>Section</code>, <code>Well</code> and <code>Survey</code>, the parameter groups
+    of the DrillString FMU (<code>section[k].length</code>, <code>well.shoe_depth</code>,
+    <code>survey.md</code>, ...); <code>TopDriveGains</code>
     (kp, ki, Z of a top-drive controller).</li>
 <li><b>Functions</b>: <code>softStringNormalForces</code> (Johancsik's soft-string model),
-    <code>profileInclination</code> (a parametric J/S well profile), <code>topDriveGains</code> (the
+    <code>profileInclination</code> (a parametric J/S well profile), <code>surveyInclinationAzimuth</code>
+    (inclination and azimuth between survey stations by minimum curvature), <code>topDriveGains</code> (the
     gains of each top-drive controller, as the C core computes them).</li>
 <li><b>FMUs</b>: signal-interface wrappers with the variable names and units of the project's
     FMUs (for DrillString: its section slots, well parameters, virtual sensors and well loads), to be
     exported as FMUs by a Modelica tool.</li>
 <li><b>Examples</b>: the paper's Fig. 6 lumped case, the FE case at 7.33 rad/s, top drive coupled
     to the FE string (stiff PI; and with SoftTorque or Z-Torque on the paper's mesh), a 4 km vertical well with three sections, the paper's string in a J-shaped
-    well with wall contact.</li>
+    well with wall contact, and in a surveyed 3-D well (build and turn).</li>
 <li><b>Validation</b>: the examples against stored reference results of the Python core, the
     natural frequencies of the FE string, and the torque split of a straight inclined hole.</li>
 </ul>

@@ -34,6 +34,14 @@ compiler <b>rumoca 0.10.2</b> (Python API):</p>
     kinetic torque bounds and the hook load equal the core's to 1e-12; the virtual sensors agree with
     the core's within 2 %; a 110 s stick-slip run against the core's: bit-speed peak, period, stuck
     fraction and the mean surface torque, contact torque and stuck contact node count within 2 %;</li>
+<li>survey stations: surveyInclinationAzimuth at 90 depths of a survey with every case of the core's
+    interpolation (a vertical stretch whose azimuth changes, a straight hold, a dogleg below 1e-9 rad,
+    azimuths outside -pi .. pi, past horizontal) equals the core's ds_well_min_curvature to 1e-12 rad;
+    Examples.SurveyedWell (16 + 8): the inclination and azimuth at the nodes, the normal forces, the
+    contact nodes' torque bounds and the hook load equal the core's to 1e-12, and a 15 s stick-slip run
+    against the core's in the same survey: bit speed, surface torque and mean contact torque within
+    2 % (the core's run with the turn left out differs by more); impossible surveys stop with an
+    assert;</li>
 <li>point inertias: FEString's nodal inertias and damping diagonal with one on a node and one between
     nodes equal the core's chain (ds_chain_add_point_inertias) to 1e-12; FMUs.DrillString (16 + 8) with a
     heavy point inertia near the bit against the core's stepper with the same one over 15 s of stick-slip:
