@@ -26,13 +26,16 @@ the Python core.
 * point inertias: FEString's nodal inertias and damping diagonal against the core's chain (1e-12), its asserts on
   impossible values, and FMUs.DrillString's point-inertia slots in a 15 s stick-slip run against the core's stepper
   (2 %, and the run without the point inertia differs by more);
-* FMUs.DrillString's section slots, point-inertia slots, well.* parameters and sensor depths against the parameter
-  schema.
+* survey stations: Functions.surveyInclinationAzimuth against the core's minimum curvature (1e-12 rad);
+  Examples.SurveyedWell (a 3-D survey through south) through FMUs.DrillString against the core: the path at the
+  nodes, normal forces, torque bounds and hook load (1e-12), a 15 s stick-slip run (2 %); impossible surveys stop;
+* FMUs.DrillString's section slots, point-inertia slots, well.* parameters, survey parameters and sensor depths
+  against the parameter schema.
   ``modelica_contact_run(ContactCase(...))`` is the Modelica side of a core-vs-Modelica comparison.
 
 The comparisons' runs and figures are helpers of this module (``fe_example``, ``core_fe_run``, ``modal_frequencies``,
-``controllers_differences``, ``shoe_well_run_figures``, ``run_differences``, ...), which
-benchmarks/modelica_compare.py also runs to write the figures the docs quote to docs/results/modelica.md.
+``controllers_differences``, ``shoe_well_run_figures``, ``run_differences``, ``surveyed_well_run_figures``, ...),
+which benchmarks/modelica_compare.py also runs to write the figures the docs quote to docs/results/modelica.md.
 
 rumoca's Python API has no time-varying ``inputs=`` yet, so models with top-level inputs are driven
 by a small harness model (``Session.loads``) that binds the inputs.
@@ -268,7 +271,7 @@ def test_fe_fmu_wrapper_parameters_match_schema():
 
     slots = ("well.", "section[1].", "section[2].", "sensor[", "point_inertia[")
     names = [p for p in SCHEMA if p.name.startswith(slots)
-             and p.name != "well.survey"]   # the survey text: the Modelica wrapper takes the profile only
+             and p.name != "well.survey"]   # the FMI 2.0 survey text: the wrapper takes the FMI 3.0 arrays (below)
     assert len(names) == 13 + 2 * 7 + SENSORS + 2 * POINT_INERTIAS
     flat = compiled("DrillStringDynamics.FMUs.DrillString").to_dict("flat")["variables"]
     for p in names:

@@ -29,7 +29,7 @@ model DrillString "FE drill string with signal interface: inputs rotary_speed, w
   final parameter Real wSensor[n_sensors](each unit="1") = {(sensor[k].depth - string.md_node[eSensor[k]])/(string.md_node[eSensor[k] + 1] - string.md_node[eSensor[k]]) for k in 1:n_sensors} "Position of each sensor in its element, 0 (top node) .. 1 (bottom node) [1]";
   final parameter Units.Length mdSurveyEnd = if n_stations > 0 then survey.md[n_stations] else sum(section.length) "Measured depth of the last survey station (without a survey: the string's length)";
   final parameter Units.Length mdSurveyNode[N + 1] = {min(string.md_node[i], mdSurveyEnd) for i in 1:N + 1} "Node depths within the survey (a node past the last station, within 1e-12 of the length, taken on it, as the core)";
-  final parameter Units.Angle incAziSurvey[N + 1, 2] = if n_stations > 1 then Functions.surveyInclinationAzimuth(mdSurveyNode, survey.md, survey.inclination, survey.azimuth) else zeros(N + 1, 2) "Inclination and azimuth at the nodes from the survey (n_stations > 0)";
+  final parameter Units.Angle incAziSurvey[N + 1, 2] = if n_stations > 1 then Functions.surveyInclinationAzimuth(mdSurveyNode, survey.md, survey.inclination, survey.azimuth) else zeros(N + 1, 2) "Inclination and azimuth at the nodes from the survey (n_stations >= 2; zeros otherwise)";
   final parameter Units.Force W_axial = sum({string.W_e[e]*cos((string.inc[e] + string.inc[e + 1])/2) for e in 1:N}) "Axial component of the string's buoyed weight (the hook load at zero WOB)";
   Interfaces.RealInput rotary_speed(unit="rad/s") "Rotary table (top) angular speed, prescribed [rad/s]";
   Interfaces.RealInput wob(unit="N") "Weight on bit [N], >= 0";
